@@ -1,0 +1,144 @@
+# Biswas & Krishnan (AIAA 1995): strap-on separation at 4 deg angle of attack.
+# Table 2 gives the environment, the springs and the thrust loads; Table 1 the
+# zero-gap aerodynamic test data. Every other number is an ASSUMPTION, marked
+# as such with its source or reasoning (DESIGN.md section 3). SI units; angles
+# in degrees only where the key ends in _deg.
+#
+# Axes: x forward along the core axis, z down in the pitch plane (positive
+# angle of attack means the air comes from +z), y completes the right-handed
+# set. At t = 0 every body frame coincides with L. The windward strap-on sits
+# at +z (the side the flow comes from), the leeward one at -z.
+name: paper_4deg
+description: >-
+  Nominal separation of a leeward and a windward strap-on at 4 deg incidence,
+  Mach 2.1, q = 30 kPa (paper Table 2, Figs. 6-8).
+
+simulation:
+  t_final: 2.0              # [s] the strap-ons are well clear (and aft of the core) by then
+  n_output: 401             # output grid, 5 ms
+  integrator: cvodes
+  rtol: 1.0e-10
+  atol: 1.0e-10
+  contact_smoothing: 1.0e-4 # [m] softplus width of the spring end of stroke (energy error 4e-6)
+  clearance_stations: 41    # points along each strap-on axis (0.25 m apart)
+
+environment:
+  dynamic_pressure: 30000.0 # [Pa] Table 2. NOTE: Mach 2.1 at 14 km in the 1976
+                            # standard atmosphere gives ~44 kPa; the paper's q is kept.
+  mach: 2.1                 # Table 2
+  speed_of_sound: 295.07    # [m/s] ASSUMPTION: 1976 standard atmosphere at 14 km
+  angle_of_attack_deg: 4.0  # Table 2
+  sideslip_deg: 0.0         # vehicle sideslip: the paper's study is in the pitch plane
+  # ASSUMPTION: gravity at 14 km (9.76 m/s^2) with the vehicle pitched 60 deg
+  # above the horizon, wings level: g_L = 9.76 * (-sin 60, 0, cos 60). Uniform
+  # gravity does not change the relative motion; it is kept for completeness.
+  gravity_L: [-8.452, 0.0, 4.880]
+
+# ASSUMPTION: W0 = 0. The paper gives no vehicle rates at separation; a
+# controlled vehicle is near zero. Dispersions belong in Monte Carlo.
+stack_rates_deg_s: [0.0, 0.0, 0.0]
+
+forces: {springs: true, thrust: true, aero: true, gravity: true}
+
+core:
+  # ASSUMPTION (ASLV public data, DESIGN.md 3): 40 t at lift-off, two strap-ons
+  # of ~10.8 t each (8.6 t propellant + ~2.2 t inert) => core at separation
+  # ~17.4 t, its loaded first stage (~10.8 t) in the lowest 10 m.
+  mass: 17400.0
+  # Two-segment slender-rod estimate about the CG: 10.8 t over 10 m centred
+  # 3.8 m aft of it, 6.6 t over 13.5 m centred 7.95 m forward =>
+  # Iyy = Izz = 7.6e5 kg m^2; Ixx ~ 0.6 * m r^2 for the propellant annulus.
+  inertia_B:
+    - [2600.0, 0.0, 0.0]
+    - [0.0, 7.6e5, 0.0]
+    - [0.0, 0.0, 7.6e5]
+  cg_L: [0.0, 0.0, 0.0]       # the stack reference point is the core CG
+  surface:
+    # 23.5 m long, 1 m diameter; CG 8.8 m above the base (segment estimate above).
+    x_aft: -8.8
+    x_nose: 14.7
+    radius: 0.5
+    nose_length: 2.5          # ASSUMPTION: heat-shield ogive approximated as a cone
+  thrust:
+    force_B: [364000.0, 0.0, 0.0]   # Table 2: core thrust (vac) at separation, on the axis
+    moment_B: [0.0, 0.0, 0.0]
+
+strapons:
+  leeward:
+    # ASSUMPTION: burnt-out SLV-3 first stage, ~2.0 t inert (10.8 t - 8.6 t
+    # propellant, less residuals), 10 m long, 1 m diameter.
+    mass: 2000.0
+    # Thin cylindrical shell: Ixx = m r^2 (0.9 for nozzle/closures),
+    # Iyy = Izz = m (r^2/2 + L^2/12) = 16900 kg m^2.
+    inertia_B:
+      - [450.0, 0.0, 0.0]
+      - [0.0, 16900.0, 0.0]
+      - [0.0, 0.0, 16900.0]
+    # ASSUMPTION: bases of core and strap-on at one station; strap-on CG 4.5 m
+    # above its base (nozzle mass aft) => x = -8.8 + 4.5 = -4.3 m. Lateral
+    # offset = core radius + strap-on radius + 0.10 m initial surface gap.
+    cg_L: [-4.3, 0.0, -1.1]
+    outward_C: [0.0, 0.0, -1.0]
+    surface: {x_aft: -4.5, x_nose: 5.5, radius: 0.5, nose_length: 1.5}
+    # Table 2, "Force and moments due to tail-off thrust": axial 2.7 kN, side
+    # -0.391 kN (towards the core), yawing moment 1.329 kN m (nose opening).
+    tail_off: {axial: 2700.0, side: -391.0, yawing_moment: 1329.0}
+    springs:
+      # Table 2: two lower springs 788 kN/m, two upper 516 kN/m, all 90 mm.
+      # ASSUMPTION on stations: upper pair 3.8 m forward of the strap-on CG
+      # (just aft of its nose cone), lower pair 4.0 m aft (above the nozzle),
+      # each pair 0.25 m either side of the separation plane, acting between
+      # facing surfaces along the outward direction.
+      - {stiffness: 516000.0, compression: 0.09, core_point_C: [-0.5, 0.25, -0.5], strapon_point_S: [3.8, 0.25, 0.5]}
+      - {stiffness: 516000.0, compression: 0.09, core_point_C: [-0.5, -0.25, -0.5], strapon_point_S: [3.8, -0.25, 0.5]}
+      - {stiffness: 788000.0, compression: 0.09, core_point_C: [-8.3, 0.25, -0.5], strapon_point_S: [-4.0, 0.25, 0.5]}
+      - {stiffness: 788000.0, compression: 0.09, core_point_C: [-8.3, -0.25, -0.5], strapon_point_S: [-4.0, -0.25, 0.5]}
+    aero: &aero_common
+      reference_area: 0.7854      # [m^2] ASSUMPTION: strap-on cross-section (1 m diameter)
+      reference_length: 1.0       # [m] ASSUMPTION: strap-on diameter; moments about its CG
+      calibration_incidence_deg: 1.2
+      # Table 1 (leeward), as printed: two values each for the Top and Bottom rows.
+      tests:
+        - incidence_deg: 1.2
+          C_S: {top: [0.24, 0.27], bottom: [0.27, 0.31]}
+          C_YM: {top: [0.36, 0.37], bottom: [0.40, 0.33]}
+        - incidence_deg: 4.0
+          C_S: {top: [0.26, 0.26], bottom: [0.26, 0.29]}
+          C_YM: {top: [0.49, 0.45], bottom: [0.45, 0.40]}
+      # THE EXTRA ASSUMPTION (Table 1 is one equation short): the free-body
+      # fits pass through zero at zero incidence, as for a body of revolution;
+      # the gas-tank fairings' own asymmetry is neglected.
+      free_body_intercept: {C_S: 0.0, C_YM: 0.0}
+      beta_max_deg: 12.0          # paper: linear fits extrapolated up to 12 deg
+      # ASSUMPTION: interference (bow-shock impingement and channel flow
+      # between the bodies) decays over one strap-on diameter of opened gap.
+      interference: {law: exponential, decay_length: 1.0}
+      # ASSUMPTION: no axial data are printed. C_A ~ 0.5 for a cone-cylinder
+      # with a burnt-out base at Mach 2 (forebody wave drag + base drag); no
+      # gap dependence is assumed (zero-gap value = free value).
+      axial: {C_A_zero_gap: 0.5, C_A_free: 0.5, decay_length: 5.0}
+  windward:
+    mass: 2000.0
+    inertia_B:
+      - [450.0, 0.0, 0.0]
+      - [0.0, 16900.0, 0.0]
+      - [0.0, 0.0, 16900.0]
+    cg_L: [-4.3, 0.0, 1.1]       # mirror image of the leeward strap-on
+    outward_C: [0.0, 0.0, 1.0]
+    surface: {x_aft: -4.5, x_nose: 5.5, radius: 0.5, nose_length: 1.5}
+    tail_off: {axial: 2700.0, side: -391.0, yawing_moment: 1329.0}
+    springs:
+      - {stiffness: 516000.0, compression: 0.09, core_point_C: [-0.5, 0.25, 0.5], strapon_point_S: [3.8, 0.25, -0.5]}
+      - {stiffness: 516000.0, compression: 0.09, core_point_C: [-0.5, -0.25, 0.5], strapon_point_S: [3.8, -0.25, -0.5]}
+      - {stiffness: 788000.0, compression: 0.09, core_point_C: [-8.3, 0.25, 0.5], strapon_point_S: [-4.0, 0.25, -0.5]}
+      - {stiffness: 788000.0, compression: 0.09, core_point_C: [-8.3, -0.25, 0.5], strapon_point_S: [-4.0, -0.25, -0.5]}
+    aero:
+      <<: *aero_common
+      # Table 1 (windward), as printed.
+      tests:
+        - incidence_deg: 1.2
+          C_S: {top: [0.25, 0.25], bottom: [0.23, 0.24]}
+          C_YM: {top: [0.40, 0.26], bottom: [0.49, 0.45]}
+        - incidence_deg: 4.0
+          C_S: {top: [0.20, 0.18], bottom: [0.25, 0.26]}
+          C_YM: {top: [0.73, 0.59], bottom: [0.93, 0.84]}

@@ -1,0 +1,106 @@
+"""Command line: ``sepcasadi <study> PROBLEM [--out DIR] [--set KEY=VALUE ...]``.
+
+Exit status: 0 success (a collision is a result), 1 numerical failure (named),
+2 bad input (one line naming file, key and problem; nothing written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from sepcasadi import __version__
+from sepcasadi.config.loader import ProblemError, load_problem
+from sepcasadi.config.schema import Problem
+from sepcasadi.integrate import IntegrationError
+from sepcasadi.output.writer import results_folder, write_json
+
+EXIT_NUMERICS = 1
+EXIT_INPUT = 2
+
+
+class NumericalFailure(RuntimeError):
+    """A study's numerics failed (integrator, IPOPT, compiler check)."""
+
+
+def _simulate(problem: Problem, args: argparse.Namespace, folder: Path) -> dict[str, Any]:
+    from sepcasadi.studies.nominal import run_nominal, write_nominal
+
+    result = run_nominal(problem)
+    files = write_nominal(result, folder, problem)
+    return {**result.summary, "files": files}
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="sepcasadi", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"sepcasadi {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for name, help_text in COMMANDS_HELP.items():
+        p = sub.add_parser(name, help=help_text)
+        p.add_argument("problem", type=Path, help="YAML problem file")
+        p.add_argument("--out", type=Path, default=None,
+                       help="results folder (default: results/<problem name>/<command>)")
+        p.add_argument("--set", dest="overrides", action="append", default=None,
+                       metavar="KEY=VALUE", help="override a problem-file entry by dotted path")
+        if name == "monte-carlo":
+            p.add_argument("-n", type=int, default=1000, help="number of samples")
+            p.add_argument("--seed", type=int, default=0, help="random seed")
+    return parser
+
+
+COMMANDS_HELP = {
+    "simulate": "nominal separation run",
+}
+
+STUDIES: dict[str, Callable[[Problem, argparse.Namespace, Path], dict[str, Any]]] = {
+    "simulate": _simulate,
+}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``sepcasadi`` console script."""
+    args = _parser().parse_args(argv)
+    start = time.perf_counter()
+    try:
+        problem = load_problem(args.problem, args.overrides or ())
+    except ProblemError as exc:
+        print(f"sepcasadi: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    out = args.out or Path("results") / problem.name / args.command
+    try:
+        with results_folder(out) as staging:
+            summary = STUDIES[args.command](problem, args, staging)
+            head = {
+                "command": args.command,
+                "problem": str(args.problem),
+                "version": __version__,
+                "elapsed_s": time.perf_counter() - start,
+            }
+            write_json(staging / "summary.json", {**head, **summary})
+    except (IntegrationError, NumericalFailure) as exc:
+        print(f"sepcasadi: numerical failure: {exc}", file=sys.stderr)
+        return EXIT_NUMERICS
+    except ProblemError as exc:
+        print(f"sepcasadi: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    _report(args.command, out, summary)
+    return 0
+
+
+def _report(command: str, out: Path, summary: dict[str, Any]) -> None:
+    verdict = "COLLISION" if summary.get("collision") else "collision-free"
+    print(f"sepcasadi {command}: {verdict}, min clearance "
+          f"{summary.get('min_clearance_m', float('nan')):.4f} m -> {out}/summary.json")
+    for name, body in summary.get("bodies", {}).items():
+        print(f"  {name}: min clearance {body['min_clearance_m']:.4f} m "
+              f"at t = {body['t_min_clearance_s']:.3f} s")
+    for warning in summary.get("warnings", []):
+        print(f"  warning: {warning}")
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,279 @@
+"""Schema of a problem file: validated, immutable, SI units.
+
+Every number is SI (m, kg, s, N, N m, Pa) except keys that end in ``_deg``
+(degrees) or ``_deg_s`` (degrees per second); these are converted at the
+edge, by the model builder. Unknown keys are rejected.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+Vec3 = tuple[float, float, float]
+Mat3 = tuple[Vec3, Vec3, Vec3]
+Positive = Annotated[float, Field(gt=0)]
+NonNegative = Annotated[float, Field(ge=0)]
+
+
+class Strict(BaseModel):
+    """Base: frozen, no unknown keys, no coercion (validated from JSON, strict)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+
+def _check_inertia(m: Mat3) -> Mat3:
+    a = np.array(m, dtype=float)
+    if not np.allclose(a, a.T, rtol=1e-9, atol=1e-9 * max(1.0, np.abs(a).max())):
+        raise ValueError("inertia tensor is not symmetric")
+    ev = np.linalg.eigvalsh(a)
+    if ev.min() <= 0:
+        raise ValueError(f"inertia tensor is not positive definite (eigenvalues {ev.tolist()})")
+    tol = 1e-9 * ev.max()
+    if ev[0] + ev[1] < ev[2] - tol:
+        raise ValueError(
+            "principal moments violate the triangle inequality "
+            f"({ev[0]:.6g} + {ev[1]:.6g} < {ev[2]:.6g})"
+        )
+    return m
+
+
+def _unit(v: Vec3, what: str) -> Vec3:
+    n = float(np.linalg.norm(v))
+    if abs(n - 1.0) > 1e-6:
+        raise ValueError(f"{what} must be a unit vector (norm {n:.6g})")
+    return v
+
+
+class TimeTable(Strict):
+    """A piecewise-linear factor of time, held at its end values outside."""
+
+    time: tuple[float, ...] = Field(description="[s], strictly increasing")
+    factor: tuple[float, ...] = Field(description="[-], multiplies the loads")
+
+    @model_validator(mode="after")
+    def _check(self) -> TimeTable:
+        if len(self.time) != len(self.factor) or len(self.time) < 2:
+            raise ValueError("time and factor need the same length, at least 2")
+        if any(b <= a for a, b in zip(self.time, self.time[1:], strict=False)):
+            raise ValueError("time must be strictly increasing")
+        return self
+
+
+class Surface(Strict):
+    """Body outer surface for clearance: a cylinder with a conical nose.
+
+    Stations are along the body x axis, measured from the CG [m].
+    """
+
+    x_aft: float = Field(description="[m] aft end station")
+    x_nose: float = Field(description="[m] nose tip station")
+    radius: Positive = Field(description="[m] cylinder radius")
+    nose_length: NonNegative = Field(0.0, description="[m] length of the nose cone")
+
+    @model_validator(mode="after")
+    def _check(self) -> Surface:
+        if self.x_nose <= self.x_aft:
+            raise ValueError("x_nose must lie forward of x_aft")
+        if self.nose_length > self.x_nose - self.x_aft:
+            raise ValueError("nose_length exceeds the body length")
+        return self
+
+
+class CoreThrust(Strict):
+    """Core thrust: a constant body-frame force [N] and moment [N m] times a time table."""
+
+    force_B: Vec3 = (0.0, 0.0, 0.0)
+    moment_B: Vec3 = (0.0, 0.0, 0.0)
+    table: TimeTable | None = None
+
+
+class TailOff(Strict):
+    """Strap-on tail-off loads in its separation plane, times a time table.
+
+    ``side`` is positive away from the core, ``yawing_moment`` positive
+    nose-opening (paper's sign convention, Table 2).
+    """
+
+    axial: float = Field(0.0, description="[N] along +x (forward)")
+    side: float = Field(0.0, description="[N] + away from the core")
+    yawing_moment: float = Field(0.0, description="[N m] + nose opening")
+    table: TimeTable | None = None
+
+
+class Spring(Strict):
+    """A separation spring between a point on the core and one on a strap-on."""
+
+    stiffness: NonNegative = Field(description="[N/m]")
+    compression: Positive = Field(description="[m] initial compression = stroke")
+    core_point_C: Vec3 = Field(description="[m] attachment on the core, core axes, from core CG")
+    strapon_point_S: Vec3 = Field(description="[m] attachment on the strap-on, from its CG")
+    direction_C: Vec3 | None = Field(
+        None, description="unit line of action in core axes; default: the strap-on's outward"
+    )
+
+    @field_validator("direction_C")
+    @classmethod
+    def _unit_direction(cls, v: Vec3 | None) -> Vec3 | None:
+        return None if v is None else _unit(v, "direction_C")
+
+
+class CoefficientTest(Strict):
+    """Zero-gap wind-tunnel values of one coefficient at one incidence (Table 1)."""
+
+    top: tuple[float, ...]
+    bottom: tuple[float, ...]
+
+    @property
+    def average(self) -> float:
+        """Average of all printed values, as the paper's 'Average' row."""
+        values = self.top + self.bottom
+        return float(sum(values) / len(values))
+
+
+class TestPoint(Strict):
+    """Table 1 column pair of one strap-on at one vehicle incidence."""
+
+    incidence_deg: float
+    C_S: CoefficientTest
+    C_YM: CoefficientTest
+
+
+class Interference(Strict):
+    """Decay of the interference coefficients with the opened lateral gap d."""
+
+    law: Literal["exponential", "inverse_square"] = "exponential"
+    decay_length: Positive = Field(description="[m] gap at which interference falls to 1/e (1/4)")
+
+
+class Axial(Strict):
+    """Axial-force coefficient against longitudinal gap (C_A of the paper)."""
+
+    C_A_zero_gap: float = Field(description="[-] at zero longitudinal gap")
+    C_A_free: float = Field(description="[-] far from the core")
+    decay_length: Positive = Field(description="[m] longitudinal gap scale of the transition")
+
+
+class Multipliers(Strict):
+    """Uncertainty multipliers of each coefficient component (1 = nominal)."""
+
+    C_SF: float = 1.0
+    C_SI: float = 1.0
+    C_YMF: float = 1.0
+    C_YMI: float = 1.0
+    C_A: float = 1.0
+
+
+class StrapOnAero(Strict):
+    """The paper's free-body + interference model for one strap-on (Eqs. 9-10)."""
+
+    reference_area: Positive = Field(description="[m^2]")
+    reference_length: Positive = Field(description="[m]")
+    tests: tuple[TestPoint, TestPoint] = Field(description="Table 1: (1.2 deg, 4 deg) columns")
+    calibration_incidence_deg: float = Field(
+        description="incidence of the test whose residual defines the interference (1.2 deg)"
+    )
+    free_body_intercept: dict[Literal["C_S", "C_YM"], float] = Field(
+        description="the extra assumption: C_SF(0) and C_YMF(0)"
+    )
+    beta_max_deg: Positive = Field(12.0, description="validity limit of the linear fits")
+    interference: Interference
+    axial: Axial
+    multipliers: Multipliers = Multipliers()
+
+
+class Body(Strict):
+    """Mass properties, initial position and surface of one body."""
+
+    mass: Positive = Field(description="[kg]")
+    inertia_B: Mat3 = Field(description="[kg m^2] tensor about the CG, body axes")
+    cg_L: Vec3 = Field(description="[m] d0: CG relative to the stack reference point at t=0")
+    surface: Surface
+
+    @field_validator("inertia_B")
+    @classmethod
+    def _inertia(cls, v: Mat3) -> Mat3:
+        return _check_inertia(v)
+
+
+class Core(Body):
+    """The core vehicle."""
+
+    thrust: CoreThrust = CoreThrust()
+
+
+class StrapOn(Body):
+    """One strap-on booster."""
+
+    outward_C: Vec3 = Field(description="unit vector from core axis to strap-on, core axes")
+    tail_off: TailOff = TailOff()
+    springs: tuple[Spring, ...] = ()
+    aero: StrapOnAero | None = None
+
+    @field_validator("outward_C")
+    @classmethod
+    def _outward(cls, v: Vec3) -> Vec3:
+        _unit(v, "outward_C")
+        if abs(v[0]) > 1e-9:
+            raise ValueError("outward_C must be perpendicular to the core axis (x component 0)")
+        return v
+
+
+class Environment(Strict):
+    """Flight condition at separation (Table 2)."""
+
+    dynamic_pressure: NonNegative = Field(description="[Pa]")
+    mach: NonNegative
+    speed_of_sound: Positive = Field(description="[m/s]")
+    angle_of_attack_deg: float = 0.0
+    sideslip_deg: float = 0.0
+    gravity_L: Vec3 = Field((0.0, 0.0, 0.0), description="[m/s^2] gravity in L")
+
+
+class Forces(Strict):
+    """Switches of each force model (off removes it from the equations)."""
+
+    springs: bool = True
+    thrust: bool = True
+    aero: bool = True
+    gravity: bool = True
+
+
+class Simulation(Strict):
+    """Integration settings."""
+
+    t_final: Positive = Field(description="[s]")
+    n_output: Annotated[int, Field(ge=2)] = 201
+    integrator: Literal["cvodes", "idas", "rk", "collocation"] = "cvodes"
+    rtol: Positive = 1e-10
+    atol: Positive = 1e-10
+    contact_smoothing: Positive = Field(
+        1e-4, description="[m] softplus width of the spring end-of-stroke"
+    )
+    clearance_stations: Annotated[int, Field(ge=2)] = 41
+    max_theta_deg: Annotated[float, Field(gt=0, lt=90)] = 85.0
+
+
+class Problem(Strict):
+    """A whole separation problem."""
+
+    name: str
+    description: str = ""
+    simulation: Simulation
+    environment: Environment
+    stack_rates_deg_s: Vec3 = Field((0.0, 0.0, 0.0), description="W0 [deg/s], body axes")
+    forces: Forces = Forces()
+    core: Core
+    strapons: dict[str, StrapOn] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _aero_present(self) -> Problem:
+        if self.forces.aero:
+            missing = [n for n, s in self.strapons.items() if s.aero is None]
+            if missing:
+                raise ValueError(
+                    f"forces.aero is on but strapons.{missing[0]}.aero is missing"
+                )
+        return self

@@ -1,0 +1,282 @@
+"""Assemble the symbolic model of one core and N strap-ons from a Problem."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import casadi as ca
+
+from sepcasadi.config.schema import Body, Problem, StrapOn, TimeTable
+from sepcasadi.model import aero as aero_mod
+from sepcasadi.model.clearance import SurfaceParams, clearance, station_clearances
+from sepcasadi.model.model import Model, VariableTable, state_table
+from sepcasadi.model.parameters import ParameterBuilder
+from sepcasadi.model.rigid_body import N_STATE, BodyState, rigid_body_derivative
+from sepcasadi.model.springs import SpringParams, spring_loads
+from sepcasadi.model.thrust import separation_plane_loads, time_factor
+
+
+@dataclass
+class _BodyParts:
+    """Per-body symbols collected during assembly (internal)."""
+
+    name: str
+    mass: ca.SX
+    inertia: ca.SX
+    cg_L0: ca.SX
+    surface: SurfaceParams
+    state: BodyState
+    force: list = field(default_factory=list)
+    moment: list = field(default_factory=list)
+
+
+class _Outputs:
+    """Ordered named outputs (internal)."""
+
+    def __init__(self) -> None:
+        self.names: list[str] = []
+        self.units: list[str] = []
+        self.exprs: list[ca.SX] = []
+
+    def add(self, name: str, expr: ca.SX, unit: str) -> None:
+        self.names.append(name)
+        self.units.append(unit)
+        self.exprs.append(expr)
+
+
+def build_model(problem: Problem) -> Model:
+    """Build the CasADi Functions of a problem (no numerics happen here)."""
+    pb = ParameterBuilder()
+    names = ("core", *problem.strapons)
+    x = ca.SX.sym("x", N_STATE * len(names))
+    t = ca.SX.sym("t")
+    states = [BodyState.from_vector(x[N_STATE * i : N_STATE * (i + 1)]) for i in range(len(names))]
+    bodies_cfg: list[Body] = [problem.core, *problem.strapons.values()]
+    prefixes = ["core"] + [f"strapons.{n}" for n in problem.strapons]
+    parts = [_body_parts(pb, pre, cfg, st, n)
+             for pre, cfg, st, n in zip(prefixes, bodies_cfg, states, names, strict=True)]
+    core, straps = parts[0], parts[1:]
+    w0 = pb.vector("stack_rates", [math.radians(v) for v in problem.stack_rates_deg_s], "rad/s")
+    outs = _Outputs()
+    outward = {
+        s.name: pb.vector(f"strapons.{s.name}.outward_C", cfg.outward_C, "-")
+        for s, cfg in zip(straps, problem.strapons.values(), strict=True)
+    }
+
+    if problem.forces.gravity:
+        g_L = pb.vector("environment.gravity_L", problem.environment.gravity_L, "m/s^2")
+        for b in parts:
+            b.force.append(b.state.C_BL @ (b.mass * g_L))
+    if problem.forces.thrust:
+        _add_thrust(pb, t, problem, core, straps, outward)
+    if problem.forces.springs:
+        _add_springs(pb, problem, core, straps, outward, outs)
+    if problem.forces.aero:
+        _add_aero(pb, problem, core, straps, outward, outs)
+
+    xdot = ca.vertcat(*[
+        rigid_body_derivative(b.state, b.mass, b.inertia, _sum3(b.force), _sum3(b.moment))
+        for b in parts
+    ])
+    _add_geometry_outputs(problem, core, straps, outward, outs)
+    _add_conservation_outputs(parts, outs)
+
+    p, table = pb.build()
+    x0 = ca.vertcat(*[_initial_state(b.cg_L0, w0) for b in parts])
+    return Model(
+        f=ca.Function("f", [t, x, p], [xdot], ["t", "x", "p"], ["xdot"]),
+        outputs=ca.Function("outputs", [t, x, p], [ca.vertcat(*outs.exprs)],
+                            ["t", "x", "p"], ["y"]),
+        x0=ca.Function("x0", [p], [x0], ["p"], ["x0"]),
+        states=state_table(names),
+        output_table=VariableTable(tuple(outs.names), tuple(outs.units)),
+        params=table,
+        core_name="core",
+        strapon_names=tuple(problem.strapons),
+    )
+
+
+def _sum3(terms: list) -> ca.SX:
+    total = ca.SX.zeros(3)
+    for term in terms:
+        total = total + term
+    return total
+
+
+def _initial_state(cg_L0: ca.SX, w0: ca.SX) -> ca.SX:
+    """Eqs. (4), (8): all frames aligned with L, rates W0, velocity W0 x d0."""
+    return ca.vertcat(cg_L0, ca.cross(w0, cg_L0), ca.SX.zeros(3), w0)
+
+
+def _body_parts(pb: ParameterBuilder, pre: str, cfg: Body, st: BodyState, name: str) -> _BodyParts:
+    s = cfg.surface
+    return _BodyParts(
+        name=name,
+        mass=pb.scalar(f"{pre}.mass", cfg.mass, "kg"),
+        inertia=pb.symmetric(f"{pre}.inertia_B", cfg.inertia_B, "kg m^2"),
+        cg_L0=pb.vector(f"{pre}.cg_L", cfg.cg_L, "m"),
+        surface=SurfaceParams(
+            x_aft=pb.scalar(f"{pre}.surface.x_aft", s.x_aft, "m"),
+            x_nose=pb.scalar(f"{pre}.surface.x_nose", s.x_nose, "m"),
+            radius=pb.scalar(f"{pre}.surface.radius", s.radius, "m"),
+            nose_length=pb.scalar(f"{pre}.surface.nose_length", s.nose_length, "m"),
+        ),
+        state=st,
+    )
+
+
+def _table(pb: ParameterBuilder, pre: str, table: TimeTable | None) -> tuple:
+    if table is None:
+        return None, None
+    return pb.vector(f"{pre}.table.time", table.time, "s"), pb.vector(
+        f"{pre}.table.factor", table.factor, "-")
+
+
+def _add_thrust(pb, t, problem: Problem, core: _BodyParts, straps, outward) -> None:
+    thr = problem.core.thrust
+    factor = time_factor(t, *_table(pb, "core.thrust", thr.table))
+    core.force.append(factor * pb.vector("core.thrust.force_B", thr.force_B, "N"))
+    core.moment.append(factor * pb.vector("core.thrust.moment_B", thr.moment_B, "N m"))
+    for s in straps:
+        cfg = problem.strapons[s.name].tail_off
+        pre = f"strapons.{s.name}.tail_off"
+        factor = time_factor(t, *_table(pb, pre, cfg.table))
+        force, moment = separation_plane_loads(
+            pb.scalar(f"{pre}.axial", cfg.axial, "N"),
+            pb.scalar(f"{pre}.side", cfg.side, "N"),
+            pb.scalar(f"{pre}.yawing_moment", cfg.yawing_moment, "N m"),
+            outward[s.name],
+        )
+        s.force.append(factor * force)
+        s.moment.append(factor * moment)
+
+
+def _add_springs(pb, problem: Problem, core: _BodyParts, straps, outward, outs) -> None:
+    width = pb.scalar("simulation.contact_smoothing", problem.simulation.contact_smoothing, "m")
+    for s in straps:
+        total = 0
+        for j, sp in enumerate(problem.strapons[s.name].springs):
+            pre = f"strapons.{s.name}.springs.{j}"
+            direction = (outward[s.name] if sp.direction_C is None
+                         else pb.vector(f"{pre}.direction_C", sp.direction_C, "-"))
+            loads = spring_loads(core.state, s.state, SpringParams(
+                stiffness=pb.scalar(f"{pre}.stiffness", sp.stiffness, "N/m"),
+                compression=pb.scalar(f"{pre}.compression", sp.compression, "m"),
+                core_point_C=pb.vector(f"{pre}.core_point_C", sp.core_point_C, "m"),
+                strapon_point_S=pb.vector(f"{pre}.strapon_point_S", sp.strapon_point_S, "m"),
+                direction_C=direction,
+                core_cg_L0=core.cg_L0,
+                strapon_cg_L0=s.cg_L0,
+            ), width)
+            core.force.append(loads.force_C)
+            core.moment.append(loads.moment_C)
+            s.force.append(loads.force_S)
+            s.moment.append(loads.moment_S)
+            total = total + loads.force
+        outs.add(f"spring_force_{s.name}", total, "N")
+
+
+def _relative_C(core: _BodyParts, s: _BodyParts, offset_S: ca.SX) -> ca.SX:
+    """Position of a strap-on point relative to the core CG, core axes [m]."""
+    return core.state.C_BL @ (s.state.point_L(offset_S) - core.state.r_L)
+
+
+def _lateral_gaps(core: _BodyParts, s: _BodyParts) -> tuple[ca.SX, ca.SX]:
+    """Opened lateral gap d and longitudinal fall dx of the strap-on CG [m]."""
+    rel = _relative_C(core, s, ca.SX.zeros(3))
+    rel0 = s.cg_L0 - core.cg_L0
+    rho = ca.sqrt(rel[1] ** 2 + rel[2] ** 2)
+    rho0 = ca.sqrt(rel0[1] ** 2 + rel0[2] ** 2)
+    return rho - rho0, -(rel[0] - rel0[0])
+
+
+def _add_aero(pb, problem: Problem, core: _BodyParts, straps, outward, outs) -> None:
+    env = problem.environment
+    q = pb.scalar("environment.dynamic_pressure", env.dynamic_pressure, "Pa")
+    mach = pb.scalar("environment.mach", env.mach, "-")
+    a_snd = pb.scalar("environment.speed_of_sound", env.speed_of_sound, "m/s")
+    alpha = pb.scalar("environment.angle_of_attack", math.radians(env.angle_of_attack_deg), "rad")
+    beta_v = pb.scalar("environment.sideslip", math.radians(env.sideslip_deg), "rad")
+    v_air_L = ca.vertcat(*aero_mod.air_velocity_L(mach, a_snd, alpha, beta_v))
+    for s in straps:
+        cfg = problem.strapons[s.name]
+        a = cfg.aero
+        pre = f"strapons.{s.name}.aero"
+        fits = aero_mod.calibrate(a, cfg.outward_C, env.speed_of_sound, env.mach,
+                                  math.radians(env.sideslip_deg))
+        ap = aero_mod.AeroParams(
+            dynamic_pressure=q,
+            reference_area=pb.scalar(f"{pre}.reference_area", a.reference_area, "m^2"),
+            reference_length=pb.scalar(f"{pre}.reference_length", a.reference_length, "m"),
+            fits={
+                c: (pb.scalar(f"{pre}.{c}.intercept", fit.intercept, "-"),
+                    pb.scalar(f"{pre}.{c}.slope", fit.slope, "1/rad"),
+                    pb.scalar(f"{pre}.{c}.interference0", fit.interference0, "-"))
+                for c, fit in fits.items()
+            },
+            decay_length=pb.scalar(f"{pre}.interference.decay_length",
+                                   a.interference.decay_length, "m"),
+            law=a.interference.law,
+            axial=(pb.scalar(f"{pre}.axial.C_A_zero_gap", a.axial.C_A_zero_gap, "-"),
+                   pb.scalar(f"{pre}.axial.C_A_free", a.axial.C_A_free, "-"),
+                   pb.scalar(f"{pre}.axial.decay_length", a.axial.decay_length, "m")),
+            k={m: pb.scalar(f"{pre}.multipliers.{m}", getattr(a.multipliers, m), "-")
+               for m in aero_mod.MULTIPLIERS},
+        )
+        d, dx = _lateral_gaps(core, s)
+        u_S = s.state.C_BL @ v_air_L + s.state.v_B
+        loads = aero_mod.aero_loads(u_S, outward[s.name], d, dx, ap)
+        s.force.append(loads.force_S)
+        s.moment.append(loads.moment_S)
+        outs.add(f"beta_{s.name}", loads.beta, "rad")
+        outs.add(f"C_S_{s.name}", loads.C_S, "-")
+        outs.add(f"C_YM_{s.name}", loads.C_YM, "-")
+        outs.add(f"C_A_{s.name}", loads.C_A, "-")
+
+
+def _add_geometry_outputs(problem: Problem, core, straps, outward, outs) -> None:
+    n = problem.simulation.clearance_stations
+    for s in straps:
+        outs.add(f"clearance_{s.name}", clearance(s.state, s.surface, core.state,
+                                                  core.surface, n), "m")
+    for i, a in enumerate(straps):
+        for b in straps[i + 1:]:
+            gaps = station_clearances(a.state, a.surface, b.state, b.surface, n)
+            outs.add(f"clearance_{a.name}_{b.name}", ca.mmin(ca.vertcat(*gaps)), "m")
+    r_core = core.surface.radius
+    for s in straps:
+        e = outward[s.name]
+        shoulder = s.surface.x_nose - s.surface.nose_length
+        d, dx = _lateral_gaps(core, s)
+        outs.add(f"gap_opened_{s.name}", d, "m")
+        outs.add(f"fall_aft_{s.name}", dx, "m")
+        for label, x_st in (("cg", 0), ("fwd", shoulder), ("aft", s.surface.x_aft)):
+            rel = _relative_C(core, s, ca.vertcat(x_st, 0, 0))
+            rho = ca.sqrt(rel[1] ** 2 + rel[2] ** 2)
+            outs.add(f"gap_{label}_{s.name}", rho - r_core - s.surface.radius, "m")
+        for label, x_st in (("aft", s.surface.x_aft), ("nose", s.surface.x_nose)):
+            rel = _relative_C(core, s, ca.vertcat(x_st, 0, 0))
+            outs.add(f"trace_{label}_x_{s.name}", rel[0], "m")
+            outs.add(f"trace_{label}_r_{s.name}", ca.dot(rel, e), "m")
+        axis_C = core.state.C_BL @ s.state.C_BL.T @ ca.DM([1.0, 0.0, 0.0])
+        outs.add(f"opening_angle_{s.name}", ca.atan2(ca.dot(axis_C, e), axis_C[0]), "rad")
+
+
+def _add_conservation_outputs(parts: list[_BodyParts], outs: _Outputs) -> None:
+    """Kinetic energy, linear and angular momentum (about the L origin) in L."""
+    energy = 0
+    momentum = ca.SX.zeros(3)
+    angular = ca.SX.zeros(3)
+    for b in parts:
+        st = b.state
+        v_L = st.C_BL.T @ st.v_B
+        h_B = b.inertia @ st.omega_B
+        energy = energy + 0.5 * b.mass * ca.dot(st.v_B, st.v_B) + 0.5 * ca.dot(st.omega_B, h_B)
+        momentum = momentum + b.mass * v_L
+        angular = angular + st.C_BL.T @ h_B + ca.cross(st.r_L, b.mass * v_L)
+    outs.add("kinetic_energy", energy, "J")
+    for i, axis in enumerate("xyz"):
+        outs.add(f"momentum_{axis}_L", momentum[i], "kg m/s")
+    for i, axis in enumerate("xyz"):
+        outs.add(f"angular_momentum_{axis}_L", angular[i], "kg m^2/s")

@@ -1,0 +1,78 @@
+"""The assembled model: CasADi Functions plus the tables that name their entries."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+
+from sepcasadi.model.parameters import ParameterTable
+from sepcasadi.model.rigid_body import N_STATE, STATE_NAMES
+
+
+@dataclass(frozen=True)
+class VariableTable:
+    """Names and units of the entries of a vector (states or outputs)."""
+
+    names: tuple[str, ...]
+    units: tuple[str, ...]
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def index(self, name: str) -> int:
+        """Position of ``name``; KeyError naming it if absent."""
+        try:
+            return self.names.index(name)
+        except ValueError:
+            raise KeyError(f"no entry named {name!r}") from None
+
+
+def state_table(body_names: tuple[str, ...]) -> VariableTable:
+    """State names ``<body>.<quantity>`` for bodies in order."""
+    names, units = [], []
+    for body in body_names:
+        for quantity, unit in STATE_NAMES:
+            names.append(f"{body}.{quantity}")
+            units.append(unit)
+    return VariableTable(tuple(names), tuple(units))
+
+
+@dataclass(frozen=True)
+class Model:
+    """Symbolic separation model, built once; every number is in ``p``.
+
+    Attributes
+    ----------
+    f
+        ``f(t, x, p) -> dx/dt``.
+    outputs
+        ``outputs(t, x, p) -> y`` (clearances, gaps, sideslip, loads, ...).
+    x0
+        ``x0(p) -> x(0)``, paper Eqs. (4) and (8).
+    states, output_table
+        Names and units of x and y.
+    params
+        Names, nominal values and units of p.
+    core_name, strapon_names
+        Body names in state order (core first).
+    """
+
+    f: ca.Function
+    outputs: ca.Function
+    x0: ca.Function
+    states: VariableTable
+    output_table: VariableTable
+    params: ParameterTable
+    core_name: str
+    strapon_names: tuple[str, ...]
+
+    @property
+    def body_names(self) -> tuple[str, ...]:
+        """Core first, then the strap-ons."""
+        return (self.core_name, *self.strapon_names)
+
+    def state_slice(self, body: str) -> slice:
+        """Slice of ``body``'s 12 states in x."""
+        i = self.body_names.index(body)
+        return slice(N_STATE * i, N_STATE * (i + 1))

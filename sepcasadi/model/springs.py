@@ -1,0 +1,78 @@
+"""Separation springs between the core and a strap-on.
+
+A spring acts between an attachment point on the core and one on the
+strap-on, along a line of action fixed in the core frame. Its extension ``s``
+is the growth, along that line, of the distance between the two points since
+t = 0. It pushes with ``k (delta0 - s)`` while ``s < delta0`` (the stroke)
+and not at all beyond. The end of contact is smoothed with a softplus of
+width ``w``: force ``k * softplus(delta0 - s, w)``. The spring energy it
+releases then exceeds ``k delta0^2 / 2`` by ``k w^2 pi^2 / 6``, a relative
+error ``(pi^2 / 3) (w / delta0)^2`` (4e-6 for w = 0.1 mm, delta0 = 90 mm).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+
+from sepcasadi.model.rigid_body import BodyState
+from sepcasadi.model.smooth import softplus
+
+
+@dataclass(frozen=True)
+class SpringParams:
+    """Symbolic parameters of one spring."""
+
+    stiffness: ca.SX
+    compression: ca.SX
+    core_point_C: ca.SX
+    strapon_point_S: ca.SX
+    direction_C: ca.SX
+    core_cg_L0: ca.SX
+    strapon_cg_L0: ca.SX
+
+
+@dataclass(frozen=True)
+class SpringLoads:
+    """Loads of one spring on both bodies, each in its own axes, and diagnostics."""
+
+    force_C: ca.SX
+    moment_C: ca.SX
+    force_S: ca.SX
+    moment_S: ca.SX
+    force: ca.SX
+    extension: ca.SX
+
+
+def spring_loads(
+    core: BodyState, strapon: BodyState, sp: SpringParams, width: ca.SX | float
+) -> SpringLoads:
+    """Force and moment of one spring on the core and on the strap-on.
+
+    Parameters
+    ----------
+    core, strapon
+        Body states.
+    sp
+        Spring parameters (points relative to each body's CG [m]).
+    width
+        Softplus width of the end of contact [m].
+    """
+    n_L = core.C_BL.T @ sp.direction_C
+    gap_L = strapon.point_L(sp.strapon_point_S) - core.point_L(sp.core_point_C)
+    # At t = 0 all body frames coincide with L.
+    gap0_L = (sp.strapon_cg_L0 + sp.strapon_point_S) - (sp.core_cg_L0 + sp.core_point_C)
+    extension = ca.dot(gap_L, n_L) - ca.dot(gap0_L, sp.direction_C)
+    magnitude = sp.stiffness * softplus(sp.compression - extension, width)
+    f_on_S_L = magnitude * n_L
+    force_S = strapon.C_BL @ f_on_S_L
+    force_C = -(core.C_BL @ f_on_S_L)
+    return SpringLoads(
+        force_C=force_C,
+        moment_C=ca.cross(sp.core_point_C, force_C),
+        force_S=force_S,
+        moment_S=ca.cross(sp.strapon_point_S, force_S),
+        force=magnitude,
+        extension=extension,
+    )
