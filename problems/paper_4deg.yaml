@@ -14,8 +14,8 @@ description: >-
   Mach 2.1, q = 30 kPa (paper Table 2, Figs. 6-8).
 
 simulation:
-  t_final: 2.0              # [s] the strap-ons are well clear (and aft of the core) by then
-  n_output: 401             # output grid, 5 ms
+  t_final: 1.5              # [s] by then both strap-ons have fallen aft of the core base
+  n_output: 301             # output grid, 5 ms
   integrator: cvodes
   rtol: 1.0e-10
   atol: 1.0e-10

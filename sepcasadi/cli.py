@@ -7,6 +7,7 @@ Exit status: 0 success (a collision is a result), 1 numerical failure (named),
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -16,23 +17,12 @@ from typing import Any
 from sepcasadi import __version__
 from sepcasadi.config.loader import ProblemError, load_problem
 from sepcasadi.config.schema import Problem
+from sepcasadi.errors import NumericalFailure
 from sepcasadi.integrate import IntegrationError
 from sepcasadi.output.writer import results_folder, write_json
 
 EXIT_NUMERICS = 1
 EXIT_INPUT = 2
-
-
-class NumericalFailure(RuntimeError):
-    """A study's numerics failed (integrator, IPOPT, compiler check)."""
-
-
-def _simulate(problem: Problem, args: argparse.Namespace, folder: Path) -> dict[str, Any]:
-    from sepcasadi.studies.nominal import run_nominal, write_nominal
-
-    result = run_nominal(problem)
-    files = write_nominal(result, folder, problem)
-    return {**result.summary, "files": files}
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -54,11 +44,24 @@ def _parser() -> argparse.ArgumentParser:
 
 COMMANDS_HELP = {
     "simulate": "nominal separation run",
+    "worst-case": "worst case of the uncertainty box by NLP (IPOPT), verified",
+    "codegen": "C code of the dynamics, compiled and checked",
 }
 
-STUDIES: dict[str, Callable[[Problem, argparse.Namespace, Path], dict[str, Any]]] = {
-    "simulate": _simulate,
+# Each study is ``run_cli(problem, args, folder) -> summary entries``; it writes
+# its files into ``folder`` (a staging folder) and raises NumericalFailure or
+# IntegrationError when its numerics fail. Imported on use, so a command's
+# dependencies load only when it runs.
+STUDIES: dict[str, str] = {
+    "simulate": "sepcasadi.studies.nominal:run_cli",
+    "worst-case": "sepcasadi.studies.worst_case:run_cli",
+    "codegen": "sepcasadi.codegen.command:run_cli",
 }
+
+
+def _study(command: str) -> Callable[[Problem, argparse.Namespace, Path], dict[str, Any]]:
+    module, _, func = STUDIES[command].partition(":")
+    return getattr(importlib.import_module(module), func)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -73,7 +76,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     out = args.out or Path("results") / problem.name / args.command
     try:
         with results_folder(out) as staging:
-            summary = STUDIES[args.command](problem, args, staging)
+            summary = _study(args.command)(problem, args, staging)
             head = {
                 "command": args.command,
                 "problem": str(args.problem),

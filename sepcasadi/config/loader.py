@@ -57,7 +57,7 @@ def load_problem(path: str | Path, overrides: Sequence[str] = ()) -> Problem:
         ``KEY=VALUE`` strings; KEY is a dotted path, VALUE is parsed as YAML.
     """
     path = Path(path)
-    data = read_yaml(path)
+    data = read_with_base(path)
     for item in overrides:
         apply_override(data, item, path)
     return validate(data, path)
@@ -77,6 +77,32 @@ def read_yaml(path: Path) -> dict[str, Any]:
     if not isinstance(data, dict):
         raise ProblemError(f"{path}: top level must be a mapping of keys")
     return data
+
+
+def read_with_base(path: Path, seen: tuple[Path, ...] = ()) -> dict[str, Any]:
+    """Read a file; a top-level ``base: FILE`` (relative to it) is read first and
+    this file's entries are merged over it, mapping by mapping."""
+    data = read_yaml(path)
+    base = data.pop("base", None)
+    if base is None:
+        return data
+    if not isinstance(base, str):
+        raise ProblemError(f"{path}: base: expected a file name")
+    base_path = (path.parent / base).resolve()
+    if base_path in seen:
+        raise ProblemError(f"{path}: base: circular reference to {base}")
+    return deep_merge(read_with_base(base_path, (*seen, base_path)), data)
+
+
+def deep_merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    """``over`` merged into a copy of ``base``; mappings merge, other values replace."""
+    out = dict(base)
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = deep_merge(out[key], value)
+        else:
+            out[key] = value
+    return out
 
 
 def apply_override(data: dict[str, Any], item: str, path: Path) -> None:

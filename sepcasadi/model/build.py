@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import casadi as ca
 
-from sepcasadi.config.schema import Body, Problem, StrapOn, TimeTable
+from sepcasadi.config.schema import Body, Problem, TimeTable
 from sepcasadi.model import aero as aero_mod
 from sepcasadi.model.clearance import SurfaceParams, clearance, station_clearances
 from sepcasadi.model.model import Model, VariableTable, state_table

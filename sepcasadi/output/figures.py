@@ -113,9 +113,9 @@ def trace(runs: Mapping[str, Trajectory], path: Path, n_snapshots: int = 6,
     fig, ax = plt.subplots(figsize=(8, 5))
     first = next(iter(runs.values()))
     core = first.model.params
-    x_aft = first.p[core.index("core.surface.x_aft")]
-    r_core = first.p[core.index("core.surface.radius")]
-    ax.fill_between([x_aft, x_aft + 25], -r_core, r_core, color="0.85", label="core")
+    x_aft, x_nose, r_core = (first.p[core.index(f"core.surface.{k}")]
+                             for k in ("x_aft", "x_nose", "radius"))
+    ax.fill_between([x_aft, x_nose], -r_core, r_core, color="0.85", label="core (at rest)")
     for label, traj, name, style in _lines(runs):
         idx = np.linspace(0, len(traj.t) - 1, n_snapshots).astype(int)
         for n, k in enumerate(idx):

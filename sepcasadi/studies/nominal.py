@@ -43,6 +43,13 @@ def run_nominal(problem: Problem) -> NominalResult:
     return NominalResult(traj, summary)
 
 
+def run_cli(problem: Problem, args: Any, folder: Path) -> dict[str, Any]:
+    """``sepcasadi simulate``: run, write files into ``folder``, return the summary."""
+    result = run_nominal(problem)
+    files = write_nominal(result, folder, problem)
+    return {**result.summary, "files": files}
+
+
 def write_nominal(result: NominalResult, folder: Path, problem: Problem) -> list[str]:
     """Write trajectory.csv and the figures; return the file names."""
     runs = {"nominal": result.trajectory}

@@ -1,0 +1,79 @@
+"""Clearance histories as differentiable functions of chosen parameters.
+
+``clearance_function`` wraps the model's CVODES integrator (with its
+forward/adjoint sensitivities) and outputs Function into one CasADi Function
+``theta -> C`` where ``theta`` are selected entries of p and ``C[i, k]`` is
+strap-on i's clearance at output time k. The minimum clearance is then
+``min_k C[i, k]``; its derivative is the derivative of the active entry, which
+is what "the sign of a coefficient's effect on clearance" means at a point.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from sepcasadi.config.schema import Simulation
+from sepcasadi.integrate import make_integrator, output_grid
+from sepcasadi.model.model import Model
+
+
+@dataclass(frozen=True)
+class ClearanceFunction:
+    """``theta -> clearances on the grid`` and how theta sits in p."""
+
+    function: ca.Function  # theta (n_theta,) -> C (n_strapon, n_grid)
+    names: tuple[str, ...]
+    base_p: np.ndarray
+    grid: np.ndarray
+    strapons: tuple[str, ...]
+
+    indices: tuple[int, ...]
+
+    def p_of(self, theta: np.ndarray) -> np.ndarray:
+        """Full parameter vector: ``base_p`` with the selected entries set to ``theta``."""
+        p = self.base_p.copy()
+        p[list(self.indices)] = np.asarray(theta, dtype=float)
+        return p
+
+
+def clearance_function(model: Model, sim: Simulation, names: Sequence[str],
+                       base_p: np.ndarray | None = None) -> ClearanceFunction:
+    """Build ``theta -> C`` for the parameters ``names`` (others fixed at ``base_p``)."""
+    base = model.params.nominal() if base_p is None else np.asarray(base_p, dtype=float)
+    grid = output_grid(sim)
+    integ = make_integrator(model, sim, grid)
+    idx = [model.params.index(n) for n in names]
+    theta = ca.MX.sym("theta", len(idx))
+    p = ca.MX(ca.DM(base))
+    for j, i in enumerate(idx):
+        p[i] = theta[j]
+    x0 = model.x0(p)
+    xf = integ(x0=x0, p=p)["xf"]
+    X = ca.horzcat(x0, xf)
+    Y = model.outputs.map(len(grid))(ca.DM(grid).T, X, p)
+    rows = [model.output_table.index(f"clearance_{n}") for n in model.strapon_names]
+    C = Y[rows, :]
+    fun = ca.Function("clearance", [theta], [C], ["theta"], ["C"])
+    return ClearanceFunction(fun, tuple(names), base, grid, model.strapon_names, tuple(idx))
+
+
+def min_clearance_and_gradient(cf: ClearanceFunction, theta: np.ndarray,
+                               strapon: str | None = None) -> tuple[float, np.ndarray]:
+    """Minimum clearance (of one strap-on, or of all) and its gradient in theta.
+
+    The gradient is that of the active grid entry (exact where the minimum is
+    attained at one point, a valid subgradient otherwise).
+    """
+    rows = range(len(cf.strapons)) if strapon is None else [cf.strapons.index(strapon)]
+    C = np.array(cf.function(theta))
+    sub = C[list(rows), :]
+    i_rel, k = np.unravel_index(int(np.argmin(sub)), sub.shape)
+    i = list(rows)[i_rel]
+    th = ca.MX.sym("th", len(theta))
+    entry = cf.function(th)[i, k]
+    grad_fun = ca.Function("g", [th], [ca.gradient(entry, th)])
+    return float(C[i, k]), np.array(grad_fun(theta)).ravel()

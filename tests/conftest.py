@@ -1,0 +1,33 @@
+"""Shared fixtures; ``--runslow`` turns on the slow NLP / Monte Carlo tests."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from sepcasadi.config.loader import load_problem
+from sepcasadi.config.schema import Problem
+
+ROOT = Path(__file__).resolve().parents[1]
+PROBLEMS = ROOT / "problems"
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    parser.addoption("--runslow", action="store_true", default=False,
+                     help="also run tests marked slow (full NLP set)")
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    if config.getoption("--runslow"):
+        return
+    skip = pytest.mark.skip(reason="slow: run with --runslow")
+    for item in items:
+        if "slow" in item.keywords:
+            item.add_marker(skip)
+
+
+@pytest.fixture(scope="session")
+def paper_problem() -> Problem:
+    """The paper's 4-deg configuration."""
+    return load_problem(PROBLEMS / "paper_4deg.yaml")
