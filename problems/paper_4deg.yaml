@@ -40,6 +40,16 @@ stack_rates_deg_s: [0.0, 0.0, 0.0]
 
 forces: {springs: true, thrust: true, aero: true, gravity: true}
 
+analysis:
+  # What the 25 % heuristic, the worst-case NLP and the margins minimise. The
+  # springs release the strap-ons by t = 0.05 s and in every run we made the
+  # clearance then grows monotonically, so its minimum over the whole run is
+  # the initial 0.10 m gap, the same for any aerodynamics. The metric is
+  # therefore the clearance from 0.5 s on, while the strap-ons still lie
+  # alongside the core: the gap build-up of the paper's Figs. 6 and 9.
+  # Collision checks always cover the whole run.
+  window: [0.5, 1.5]
+
 core:
   # ASSUMPTION (ASLV public data, DESIGN.md 3): 40 t at lift-off, two strap-ons
   # of ~10.8 t each (8.6 t propellant + ~2.2 t inert) => core at separation

@@ -256,6 +256,22 @@ class Simulation(Strict):
     max_theta_deg: Annotated[float, Field(gt=0, lt=90)] = 85.0
 
 
+class Analysis(Strict):
+    """What the margins, the heuristic and the NLPs measure."""
+
+    window: tuple[float, float] | None = Field(
+        None, description="[s] times over which the clearance metric is minimised; "
+        "default the whole run. Collision checks always use the whole run."
+    )
+
+    @field_validator("window")
+    @classmethod
+    def _ordered(cls, v: tuple[float, float] | None) -> tuple[float, float] | None:
+        if v is not None and not 0.0 <= v[0] <= v[1]:
+            raise ValueError("window must satisfy 0 <= start <= end")
+        return v
+
+
 class Problem(Strict):
     """A whole separation problem."""
 
@@ -265,8 +281,16 @@ class Problem(Strict):
     environment: Environment
     stack_rates_deg_s: Vec3 = Field((0.0, 0.0, 0.0), description="W0 [deg/s], body axes")
     forces: Forces = Forces()
+    analysis: Analysis = Analysis()
     core: Core
     strapons: dict[str, StrapOn] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _window_inside(self) -> Problem:
+        w = self.analysis.window
+        if w is not None and w[1] > self.simulation.t_final:
+            raise ValueError("analysis.window ends after simulation.t_final")
+        return self
 
     @model_validator(mode="after")
     def _aero_present(self) -> Problem:

@@ -30,8 +30,8 @@ class ClearanceFunction:
     base_p: np.ndarray
     grid: np.ndarray
     strapons: tuple[str, ...]
-
-    indices: tuple[int, ...]
+    indices: tuple[int, ...]  # positions of theta's entries in p
+    window: tuple[int, ...]  # grid indices over which the metric is minimised
 
     def p_of(self, theta: np.ndarray) -> np.ndarray:
         """Full parameter vector: ``base_p`` with the selected entries set to ``theta``."""
@@ -40,9 +40,24 @@ class ClearanceFunction:
         return p
 
 
+def window_indices(grid: np.ndarray, window: tuple[float, float] | None) -> tuple[int, ...]:
+    """Grid indices inside ``window`` [s] (all if None; the nearest point if none inside)."""
+    if window is None:
+        return tuple(range(len(grid)))
+    inside = np.flatnonzero((grid >= window[0] - 1e-12) & (grid <= window[1] + 1e-12))
+    if inside.size == 0:
+        inside = np.array([int(np.argmin(np.abs(grid - window[0])))])
+    return tuple(int(i) for i in inside)
+
+
 def clearance_function(model: Model, sim: Simulation, names: Sequence[str],
-                       base_p: np.ndarray | None = None) -> ClearanceFunction:
-    """Build ``theta -> C`` for the parameters ``names`` (others fixed at ``base_p``)."""
+                       base_p: np.ndarray | None = None,
+                       window: tuple[float, float] | None = None) -> ClearanceFunction:
+    """Build ``theta -> C`` for the parameters ``names`` (others fixed at ``base_p``).
+
+    ``window`` [s] (the problem's ``analysis.window``) selects the output times
+    over which :func:`min_clearance_and_gradient` minimises.
+    """
     base = model.params.nominal() if base_p is None else np.asarray(base_p, dtype=float)
     grid = output_grid(sim)
     integ = make_integrator(model, sim, grid)
@@ -58,21 +73,23 @@ def clearance_function(model: Model, sim: Simulation, names: Sequence[str],
     rows = [model.output_table.index(f"clearance_{n}") for n in model.strapon_names]
     C = Y[rows, :]
     fun = ca.Function("clearance", [theta], [C], ["theta"], ["C"])
-    return ClearanceFunction(fun, tuple(names), base, grid, model.strapon_names, tuple(idx))
+    return ClearanceFunction(fun, tuple(names), base, grid, model.strapon_names, tuple(idx),
+                             window_indices(grid, window))
 
 
 def min_clearance_and_gradient(cf: ClearanceFunction, theta: np.ndarray,
                                strapon: str | None = None) -> tuple[float, np.ndarray]:
-    """Minimum clearance (of one strap-on, or of all) and its gradient in theta.
+    """Minimum clearance over the window (of one strap-on, or of all) and its gradient.
 
     The gradient is that of the active grid entry (exact where the minimum is
     attained at one point, a valid subgradient otherwise).
     """
-    rows = range(len(cf.strapons)) if strapon is None else [cf.strapons.index(strapon)]
+    rows = list(range(len(cf.strapons))) if strapon is None else [cf.strapons.index(strapon)]
+    cols = list(cf.window)
     C = np.array(cf.function(theta))
-    sub = C[list(rows), :]
-    i_rel, k = np.unravel_index(int(np.argmin(sub)), sub.shape)
-    i = list(rows)[i_rel]
+    sub = C[np.ix_(rows, cols)]
+    i_rel, k_rel = np.unravel_index(int(np.argmin(sub)), sub.shape)
+    i, k = rows[i_rel], cols[k_rel]
     th = ca.MX.sym("th", len(theta))
     entry = cf.function(th)[i, k]
     grad_fun = ca.Function("g", [th], [ca.gradient(entry, th)])
