@@ -44,6 +44,7 @@ def _parser() -> argparse.ArgumentParser:
 
 COMMANDS_HELP = {
     "simulate": "nominal separation run",
+    "heuristic": "the paper's studies: nominal and 25 % adverse aero (Figs. 6-11)",
     "worst-case": "worst case of the uncertainty box by NLP (IPOPT), verified",
     "codegen": "C code of the dynamics, compiled and checked",
 }
@@ -54,6 +55,7 @@ COMMANDS_HELP = {
 # dependencies load only when it runs.
 STUDIES: dict[str, str] = {
     "simulate": "sepcasadi.studies.nominal:run_cli",
+    "heuristic": "sepcasadi.studies.paper:run_cli",
     "worst-case": "sepcasadi.studies.worst_case:run_cli",
     "codegen": "sepcasadi.codegen.command:run_cli",
 }

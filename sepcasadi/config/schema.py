@@ -254,6 +254,9 @@ class Simulation(Strict):
     )
     clearance_stations: Annotated[int, Field(ge=2)] = 41
     max_theta_deg: Annotated[float, Field(gt=0, lt=90)] = 85.0
+    compiled: bool = Field(
+        False, description="run on generated, compiled C (cached) instead of CasADi's VM"
+    )
 
 
 class Analysis(Strict):
@@ -272,6 +275,30 @@ class Analysis(Strict):
         return v
 
 
+class UncertainParameter(Strict):
+    """One more uncertain model parameter, by its name in the parameter table."""
+
+    parameter: str = Field(description="model parameter name, e.g. strapons.windward.mass")
+    low: float
+    high: float
+
+    @model_validator(mode="after")
+    def _ordered(self) -> UncertainParameter:
+        if not self.low <= self.high:
+            raise ValueError("low must not exceed high")
+        return self
+
+
+class Uncertainty(Strict):
+    """The uncertainty box of the worst-case search and the margins."""
+
+    aero_fraction: NonNegative = Field(
+        0.25, description="every aero multiplier of every strap-on in [1-f, 1+f]"
+    )
+    aero: bool = Field(True, description="include the aero multipliers at all")
+    parameters: tuple[UncertainParameter, ...] = ()
+
+
 class Problem(Strict):
     """A whole separation problem."""
 
@@ -282,6 +309,7 @@ class Problem(Strict):
     stack_rates_deg_s: Vec3 = Field((0.0, 0.0, 0.0), description="W0 [deg/s], body axes")
     forces: Forces = Forces()
     analysis: Analysis = Analysis()
+    uncertainty: Uncertainty = Uncertainty()
     core: Core
     strapons: dict[str, StrapOn] = Field(min_length=1)
 

@@ -124,7 +124,8 @@ def trace(runs: Mapping[str, Trajectory], path: Path, n_snapshots: int = 6,
             sign = _side(traj, name)
             lab = _legend_label(label, name, runs) if n == 0 else None
             ax.plot(xs, [sign * r for r in rs], label=lab, **style)
-            ax.annotate(f"{traj.t[k]:.2g}s", (xs[1], sign * rs[1]), fontsize=6)
+            if label == next(iter(runs)):
+                ax.annotate(f"{traj.t[k]:.2g} s", (xs[1], sign * rs[1]), fontsize=7)
     ax.set_xlabel("x along core axis, from core CG [m]")
     ax.set_ylabel("lateral position (z, or y, side of the core) [m]")
     ax.set_title(title or "Trace of separating strap-ons (axis aft end to nose)")

@@ -1,0 +1,116 @@
+"""The paper's two studies: nominal separation (Figs. 6-8) and 25 % adverse (Figs. 9-11)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sepcasadi.config.schema import Problem
+from sepcasadi.integrate import Trajectory, simulate
+from sepcasadi.model.build import build_model
+from sepcasadi.output import figures
+from sepcasadi.output.writer import write_trajectory_csv
+from sepcasadi.studies.heuristic import HeuristicCase, aero_multiplier_names, heuristic_case
+from sepcasadi.studies.nominal import beta_limits
+from sepcasadi.studies.sensitivity import clearance_function
+from sepcasadi.studies.summary import beta_validity_warnings, clearance_summary
+
+ADVERSE = "25 % adverse"
+
+
+@dataclass(frozen=True)
+class PaperStudy:
+    """Both runs, the heuristic corner and the clearance metric of each."""
+
+    nominal: Trajectory
+    adverse: Trajectory
+    case: HeuristicCase
+    window_s: tuple[float, float]
+    metric: dict[str, dict[str, float]]  # case -> strap-on -> min clearance in window
+
+
+def window_metric(traj: Trajectory, window: tuple[float, float]) -> dict[str, float]:
+    """Each strap-on's minimum clearance over the output times inside ``window`` [m]."""
+    inside = (traj.t >= window[0] - 1e-12) & (traj.t <= window[1] + 1e-12)
+    return {n: float(traj[f"clearance_{n}"][inside].min()) for n in traj.model.strapon_names}
+
+
+def run_paper_study(problem: Problem, fraction: float | None = None) -> PaperStudy:
+    """Nominal run, the heuristic corner from AD signs, and the adverse run."""
+    if not problem.forces.aero:
+        raise ValueError("the 25 % heuristic needs forces.aero on")
+    fraction = problem.uncertainty.aero_fraction if fraction is None else fraction
+    model = build_model(problem)
+    window = problem.analysis.window or (0.0, problem.simulation.t_final)
+    cf = clearance_function(model, problem.simulation, aero_multiplier_names(model),
+                            window=window)
+    case = heuristic_case(cf, fraction)
+    nominal = simulate(model, cf.base_p, problem.simulation)
+    adverse = simulate(model, cf.p_of(case.multipliers), problem.simulation)
+    metric = {"nominal": window_metric(nominal, window), ADVERSE: window_metric(adverse, window)}
+    return PaperStudy(nominal, adverse, case, window, metric)
+
+
+def findings(study: PaperStudy) -> dict[str, bool]:
+    """The paper's conclusions, checked on the runs.
+
+    The "gap builds up more slowly" findings compare the lateral gap at the
+    strap-on CG, averaged over the analysis window (the build-up of Figs. 6, 9).
+    """
+    def mean_gap(traj: Trajectory, name: str) -> float:
+        t0, t1 = study.window_s
+        inside = (traj.t >= t0 - 1e-12) & (traj.t <= t1 + 1e-12)
+        return float(np.mean(traj[f"gap_cg_{name}"][inside]))
+
+    nom, adv = study.nominal, study.adverse
+    return {
+        "nominal_collision_free": not clearance_summary(nom)["collision"],
+        "windward_slower_than_leeward_nominal":
+            mean_gap(nom, "windward") < mean_gap(nom, "leeward"),
+        "windward_slower_under_25pct": mean_gap(adv, "windward") < mean_gap(nom, "windward"),
+        "adverse_collision_free": not clearance_summary(adv)["collision"],
+    }
+
+
+def run_cli(problem: Problem, args: Any, folder: Path) -> dict[str, Any]:
+    """``sepcasadi heuristic``: both studies, Figs. 6-11, CSVs and the summary."""
+    study = run_paper_study(problem)
+    write_figures(study, folder, problem.name)
+    write_trajectory_csv(folder / "trajectory_nominal.csv", study.nominal)
+    write_trajectory_csv(folder / "trajectory_adverse.csv", study.adverse)
+    limits = beta_limits(problem)
+    adverse = clearance_summary(study.adverse)
+    return {
+        **adverse,
+        "nominal": clearance_summary(study.nominal),
+        "analysis_window_s": list(study.window_s),
+        "window_min_clearance_m": study.metric,
+        "heuristic_multipliers": study.case.as_dict(),
+        "findings": findings(study),
+        "warnings": beta_validity_warnings(study.nominal, limits)
+        + [f"{ADVERSE}: {w}" for w in beta_validity_warnings(study.adverse, limits)],
+        "files": sorted(p.name for p in folder.iterdir()) + ["summary.json"],
+    }
+
+
+def write_figures(study: PaperStudy, folder: Path, name: str) -> None:
+    """Figs. 6-8 (nominal) and 9-11 (adverse with nominal overlaid)."""
+    nominal = {"nominal": study.nominal}
+    both = {ADVERSE: study.adverse, "nominal": study.nominal}
+    figures.lateral_gap(nominal, folder / "fig06_lateral_gap.png",
+                        f"{name}: predicted lateral-gap build-up (cf. paper Fig. 6)")
+    figures.sideslip(nominal, folder / "fig07_sideslip.png",
+                     title=f"{name}: sideslip-angle development (cf. Fig. 7)")
+    figures.trace(nominal, folder / "fig08_trace.png",
+                  title=f"{name}: trace of separating strap-ons (cf. Fig. 8)")
+    figures.lateral_gap(both, folder / "fig09_lateral_gap_adverse.png",
+                        f"{name}: lateral gap, 25 % adverse aero vs nominal (cf. Fig. 9)")
+    figures.sideslip(both, folder / "fig10_sideslip_adverse.png",
+                     title=f"{name}: sideslip, 25 % adverse vs nominal (cf. Fig. 10)")
+    figures.trace(both, folder / "fig11_trace_adverse.png",
+                  title=f"{name}: trace, 25 % adverse vs nominal (cf. Fig. 11)")
+    figures.attitude(both, folder / "attitude_adverse.png",
+                     f"{name}: attitude, 25 % adverse vs nominal")

@@ -1,0 +1,63 @@
+"""The paper's findings, checked from the runs (nominal and 25 % adverse)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sepcasadi.config.loader import load_problem
+from sepcasadi.model.build import build_model
+from sepcasadi.studies.heuristic import aero_multiplier_names
+from sepcasadi.studies.paper import ADVERSE, findings, run_paper_study
+from sepcasadi.studies.sensitivity import clearance_function, min_clearance_and_gradient
+from tests.conftest import PROBLEMS
+
+
+@pytest.fixture(scope="module")
+def study(paper_problem):
+    return run_paper_study(paper_problem)
+
+
+def test_nominal_separation_collision_free(study):
+    assert findings(study)["nominal_collision_free"]
+    for name in study.nominal.model.strapon_names:
+        assert study.nominal[f"clearance_{name}"].min() > 0.0
+
+
+def test_windward_gap_builds_up_more_slowly_than_leeward(study):
+    assert findings(study)["windward_slower_than_leeward_nominal"]
+    assert study.metric["nominal"]["windward"] < study.metric["nominal"]["leeward"]
+
+
+def test_adverse_case_slows_windward_and_stays_collision_free(study):
+    f = findings(study)
+    assert f["windward_slower_under_25pct"]
+    assert f["adverse_collision_free"]
+    assert study.metric[ADVERSE]["windward"] < study.metric["nominal"]["windward"]
+
+
+def test_heuristic_corner_is_on_the_box(study):
+    m = study.case.multipliers
+    assert np.all(np.isclose(m, 0.75) | np.isclose(m, 1.25))
+    # AD direction rule: raised where the derivative is negative (adverse)
+    np.testing.assert_array_equal(m > 1.0, study.case.gradient < 0.0)
+
+
+def test_metric_gradient_matches_central_differences():
+    paper_problem = load_problem(PROBLEMS / "paper_4deg.yaml",
+                                 ["simulation.rtol=1e-12", "simulation.atol=1e-12"])
+    model = build_model(paper_problem)
+    names = [n for n in aero_multiplier_names(model) if ".windward." in n]
+    cf = clearance_function(model, paper_problem.simulation, names,
+                            window=paper_problem.analysis.window)
+    theta = np.ones(len(names))
+    _, grad = min_clearance_and_gradient(cf, theta, "windward")
+    # CVODES leaves step-selection noise in the clearance (~1e-8 m at rtol 1e-10), so a
+    # small step would difference noise; the metric is near-linear, so h = 1e-2 is safe.
+    h = 1e-2
+    for j in range(len(names)):
+        e = np.zeros(len(names))
+        e[j] = h
+        fd = (min_clearance_and_gradient(cf, theta + e, "windward")[0]
+              - min_clearance_and_gradient(cf, theta - e, "windward")[0]) / (2 * h)
+        assert grad[j] == pytest.approx(fd, rel=1e-5, abs=1e-9)
