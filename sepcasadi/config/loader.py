@@ -8,6 +8,7 @@ status 2.
 from __future__ import annotations
 
 import json
+import math
 import re
 from collections.abc import Sequence
 from pathlib import Path
@@ -17,6 +18,7 @@ import yaml
 from pydantic import ValidationError
 
 from sepcasadi.config.schema import Problem
+from sepcasadi.model.aero import calibrate
 
 
 class _Loader(yaml.SafeLoader):
@@ -156,7 +158,7 @@ def validate(data: dict[str, Any], path: Path) -> Problem:
     except (TypeError, ValueError) as exc:
         raise ProblemError(f"{path}: unsupported value in file ({exc})") from None
     try:
-        return Problem.model_validate_json(text, strict=True)
+        problem = Problem.model_validate_json(text, strict=True)
     except ValidationError as exc:
         err = exc.errors()[0]
         key = ".".join(str(p) for p in err["loc"]) or "(top level)"
@@ -164,3 +166,18 @@ def validate(data: dict[str, Any], path: Path) -> Problem:
         if err["type"] == "extra_forbidden":
             msg = "unknown key"
         raise ProblemError(f"{path}: {key}: {msg}") from None
+    _check_calibration(problem, path)
+    return problem
+
+
+def _check_calibration(problem: Problem, path: Path) -> None:
+    """The Table 1 data of each strap-on must fix its fits (reported as bad input)."""
+    env = problem.environment
+    for name, strapon in problem.strapons.items():
+        if strapon.aero is None or not problem.forces.aero:
+            continue
+        try:
+            calibrate(strapon.aero, strapon.outward_C, env.speed_of_sound, env.mach,
+                      math.radians(env.sideslip_deg))
+        except ValueError as exc:
+            raise ProblemError(f"{path}: strapons.{name}.aero.tests: {exc}") from None

@@ -88,7 +88,8 @@ def calibrate(aero: StrapOnAero, outward_C: tuple, speed_of_sound: float,
 
     b1, b2 = beta_at(p1.incidence_deg), beta_at(p2.incidence_deg)
     if abs(b2 - b1) < 1e-9:
-        raise ValueError("the two test points have the same strap-on incidence")
+        raise ValueError("the two test points give the same incidence in the strap-on's "
+                         "separation plane")
     fits = {}
     for name in COEFFICIENTS:
         t1, t2 = getattr(p1, name).average, getattr(p2, name).average
