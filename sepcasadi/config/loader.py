@@ -153,6 +153,9 @@ def _list_index(node: list, part: str, where: str, path: Path) -> int:
 
 def validate(data: dict[str, Any], path: Path) -> Problem:
     """Validate a mapping into a :class:`Problem`, one-line error on failure."""
+    bad = _nonfinite_key(data)
+    if bad is not None:
+        raise ProblemError(f"{path}: {bad}: value must be a finite number (not inf or nan)")
     try:
         text = json.dumps(data, allow_nan=False)
     except (TypeError, ValueError) as exc:
@@ -168,6 +171,19 @@ def validate(data: dict[str, Any], path: Path) -> Problem:
         raise ProblemError(f"{path}: {key}: {msg}") from None
     _check_calibration(problem, path)
     return problem
+
+
+def _nonfinite_key(node: Any, where: str = "") -> str | None:
+    """Dotted key path of the first inf or nan float in ``node``, or None."""
+    if isinstance(node, float) and not math.isfinite(node):
+        return where or "(top level)"
+    items = (node.items() if isinstance(node, dict)
+             else enumerate(node) if isinstance(node, list) else ())
+    for key, value in items:
+        found = _nonfinite_key(value, f"{where}.{key}" if where else str(key))
+        if found is not None:
+            return found
+    return None
 
 
 def _check_calibration(problem: Problem, path: Path) -> None:

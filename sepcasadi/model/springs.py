@@ -3,7 +3,10 @@
 A spring acts between an attachment point on the core and one on the
 strap-on, along a line of action fixed in the core frame. Its extension ``s``
 is the growth, along that line, of the distance between the two points since
-t = 0. It pushes with ``k (delta0 - s)`` while ``s < delta0`` (the stroke)
+t = 0. The spring is guided by the core and presses on the strap-on point:
+the force on the strap-on acts there, and its reaction on the core acts at
+the same point (collinear pair: internal, momentum and angular momentum are
+conserved). It pushes with ``k (delta0 - s)`` while ``s < delta0`` (the stroke)
 and not at all beyond. The end of contact is smoothed with a softplus of
 width ``w``: force ``k * softplus(delta0 - s, w)``. The spring energy it
 releases then exceeds ``k delta0^2 / 2`` by ``k w^2 pi^2 / 6``, a relative
@@ -60,7 +63,8 @@ def spring_loads(
         Softplus width of the end of contact [m].
     """
     n_L = core.C_BL.T @ sp.direction_C
-    gap_L = strapon.point_L(sp.strapon_point_S) - core.point_L(sp.core_point_C)
+    contact_L = strapon.point_L(sp.strapon_point_S)
+    gap_L = contact_L - core.point_L(sp.core_point_C)
     # At t = 0 all body frames coincide with L.
     gap0_L = (sp.strapon_cg_L0 + sp.strapon_point_S) - (sp.core_cg_L0 + sp.core_point_C)
     extension = ca.dot(gap_L, n_L) - ca.dot(gap0_L, sp.direction_C)
@@ -70,7 +74,10 @@ def spring_loads(
     force_C = -(core.C_BL @ f_on_S_L)
     return SpringLoads(
         force_C=force_C,
-        moment_C=ca.cross(sp.core_point_C, force_C),
+        # The reaction acts where the spring presses on the strap-on (its tip,
+        # guided by the core): action and reaction are collinear, so the pair
+        # conserves angular momentum and does work k softplus(.) ds exactly.
+        moment_C=ca.cross(core.C_BL @ (contact_L - core.r_L), force_C),
         force_S=force_S,
         moment_S=ca.cross(sp.strapon_point_S, force_S),
         force=magnitude,
