@@ -279,3 +279,13 @@ def test_console_script_exit_status_and_no_traceback(tmp_path):
     assert "triangle inequality" in lines[0]
     assert "Traceback" not in proc.stderr and proc.stdout == ""
     assert not out.exists()
+
+
+def test_override_of_anchored_entry_changes_only_that_strapon():
+    """The paper file shares aero settings by a YAML anchor; --set must not leak."""
+    from sepcasadi.config.loader import load_problem
+
+    p = load_problem(PROBLEMS / "paper_4deg.yaml",
+                     ["strapons.windward.aero.axial.C_A_free=0.3"])
+    assert p.strapons["windward"].aero.axial.C_A_free == 0.3
+    assert p.strapons["leeward"].aero.axial.C_A_free == 0.5

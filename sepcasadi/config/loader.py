@@ -59,7 +59,7 @@ def load_problem(path: str | Path, overrides: Sequence[str] = ()) -> Problem:
         ``KEY=VALUE`` strings; KEY is a dotted path, VALUE is parsed as YAML.
     """
     path = Path(path)
-    data = read_with_base(path)
+    data = unshare(read_with_base(path))
     for item in overrides:
         apply_override(data, item, path)
     return validate(data, path)
@@ -79,6 +79,20 @@ def read_yaml(path: Path) -> dict[str, Any]:
     if not isinstance(data, dict):
         raise ProblemError(f"{path}: top level must be a mapping of keys")
     return data
+
+
+def unshare(node: Any) -> Any:
+    """Fresh copies of every mapping and list.
+
+    YAML anchors and merge keys make entries share nested mappings (and
+    ``copy.deepcopy`` keeps that sharing): rebuilt, an override of one
+    strap-on never changes another.
+    """
+    if isinstance(node, dict):
+        return {k: unshare(v) for k, v in node.items()}
+    if isinstance(node, list):
+        return [unshare(v) for v in node]
+    return node
 
 
 def read_with_base(path: Path, seen: tuple[Path, ...] = ()) -> dict[str, Any]:

@@ -1,0 +1,246 @@
+"""The CasADi model against an independent numpy implementation of the same equations.
+
+``benchmarks/numpy_model.py`` is written from the equations (paper Eqs. 1, 2,
+5-7, springs with the softplus end of contact, thrust and tail-off, gravity,
+the paper's aerodynamics), without CasADi, reading its numbers by name from
+the parameter vector. Checked here:
+
+- the right-hand sides agree to ~1e-10 relative at random states, at the
+  nominal parameters and at perturbed ones (products of inertia, stack rates,
+  sideslip, multipliers, thrust tables, a spring off the outward line, the
+  other interference law, a wide contact smoothing that puts many springs in
+  their end-of-stroke transition);
+- the sideslip, coefficients and gaps agree with the model's outputs;
+- the Table 1 calibration in the parameter vector is reproduced independently;
+- whole trajectories agree: scipy DOP853 on the numpy model against CVODES on
+  the CasADi model (two models and two integrators), both at tight tolerance,
+  to 1e-6 m in positions and clearances.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import sys
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from sepcasadi.config.loader import load_problem
+from sepcasadi.integrate import output_grid, simulate
+from sepcasadi.model.build import build_model
+from tests.conftest import PROBLEMS, ROOT
+
+
+def _load_numpy_model():
+    """Import ``benchmarks/numpy_model.py`` by path (it has no side effects)."""
+    name = "sepcasadi_benchmarks_numpy_model"
+    if name in sys.modules:
+        return sys.modules[name]
+    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / "numpy_model.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module  # dataclasses resolve their module through sys.modules
+    spec.loader.exec_module(module)
+    return module
+
+
+nm = _load_numpy_model()
+
+VARIANT = [
+    "core.thrust.table={time: [0.0, 0.5, 1.0], factor: [1.0, 0.4, 0.0]}",
+    "strapons.leeward.tail_off.table={time: [0.0, 0.3], factor: [1.0, 0.0]}",
+    "strapons.windward.springs.1.direction_C=[0.0, 0.6, 0.8]",
+    "strapons.leeward.aero.interference.law=inverse_square",
+    "strapons.windward.aero.interference.law=inverse_square",
+    "strapons.leeward.aero.free_body_intercept={C_S: 0.02, C_YM: -0.05}",
+    "strapons.windward.aero.multipliers={C_SF: 1.25, C_SI: 0.75, C_YMF: 1.25, C_YMI: 0.75,"
+    " C_A: 1.1}",
+    "stack_rates_deg_s=[1.0, -2.0, 0.5]",
+    "environment.sideslip_deg=1.5",
+    "core.inertia_B=[[2600.0, 50.0, -30.0], [50.0, 7.6e5, 1000.0], [-30.0, 1000.0, 7.6e5]]",
+    "strapons.windward.inertia_B=[[450.0, 5.0, 3.0], [5.0, 16900.0, 50.0],"
+    " [3.0, 50.0, 16850.0]]",
+    "simulation.contact_smoothing=0.005",
+]
+
+
+@pytest.fixture(scope="module")
+def nominal(paper_problem):
+    """Problem, CasADi model and numpy model of the paper case, nominal parameters."""
+    model = build_model(paper_problem)
+    return paper_problem, model, nm.NumpyModel.from_model(paper_problem, model)
+
+
+@pytest.fixture(scope="module")
+def variant():
+    """The paper case with every optional structure switched on and numbers perturbed."""
+    problem = load_problem(PROBLEMS / "paper_4deg.yaml", VARIANT)
+    model = build_model(problem)
+    return problem, model, nm.NumpyModel.from_model(problem, model)
+
+
+def _random_states(x0: np.ndarray, n: int, seed: int) -> list[np.ndarray]:
+    """States around x0: positions within a spring stroke, angles, velocities, rates."""
+    rng = np.random.default_rng(seed)
+    scale = np.tile(np.r_[[0.06] * 3, [3.0] * 3, [0.2] * 3, [0.5] * 3], x0.size // 12)
+    return [x0 + scale * rng.uniform(-1, 1, x0.size) for _ in range(n)]
+
+
+def _end_of_stroke_states(x0: np.ndarray, problem, width: float, seed: int) -> list[np.ndarray]:
+    """Strap-ons moved out to the end of their springs' stroke (softplus transition)."""
+    rng = np.random.default_rng(seed)
+    states = []
+    for _ in range(6):
+        x = x0.copy()
+        for i, s in enumerate(problem.strapons.values(), start=1):
+            stroke = s.springs[0].compression
+            x[12 * i:12 * i + 3] += np.array(s.outward_C) * (stroke + width * rng.uniform(-3, 3))
+            x[12 * i + 6:12 * i + 9] += rng.uniform(-1e-5, 1e-5, 3)
+        states.append(x)
+    return states
+
+
+def _assert_rhs_agree(model, numpy_model, states, times, p) -> None:
+    """Each 3-vector block of dx/dt agrees to 1e-10 of the block's magnitude."""
+    for x in states:
+        for t in times:
+            a = np.array(model.f(t, x, p)).ravel()
+            b = numpy_model.rhs(t, x)
+            for k in range(0, a.size, 3):
+                scale = max(np.abs(a[k:k + 3]).max(), 1e-300)
+                err = np.abs(a[k:k + 3] - b[k:k + 3]).max() / scale
+                assert err <= 1e-10, (
+                    f"{model.states.names[k]}..: relative difference {err:.2e} at t={t:g}")
+
+
+def test_initial_states_agree(nominal, variant):
+    for _, model, numpy_model in (nominal, variant):
+        x0 = np.array(model.x0(model.params.nominal())).ravel()
+        np.testing.assert_allclose(numpy_model.x0(), x0, rtol=0, atol=1e-15)
+
+
+def test_rhs_agrees_at_random_states_nominal(nominal):
+    problem, model, numpy_model = nominal
+    p = model.params.nominal()
+    x0 = numpy_model.x0()
+    states = _random_states(x0, 20, seed=1) + _end_of_stroke_states(
+        x0, problem, problem.simulation.contact_smoothing, seed=2)
+    _assert_rhs_agree(model, numpy_model, states, [0.0, 0.37, 1.5], p)
+
+
+def test_rhs_agrees_at_random_states_variant(variant):
+    problem, model, numpy_model = variant
+    p = model.params.nominal()
+    x0 = numpy_model.x0()
+    states = _random_states(x0, 20, seed=3) + _end_of_stroke_states(
+        x0, problem, problem.simulation.contact_smoothing, seed=4)
+    # times before, inside and after the thrust tables
+    _assert_rhs_agree(model, numpy_model, states, [0.0, 0.1, 0.45, 0.8, 2.0], p)
+
+
+def test_rhs_agrees_at_random_parameters(nominal):
+    """Any p, not just the nominal one: the numpy model reads every entry by name."""
+    problem, model, _ = nominal
+    rng = np.random.default_rng(5)
+    p0 = model.params.nominal()
+    names = model.params.names
+    for _ in range(3):
+        p = p0 * rng.uniform(0.8, 1.2, p0.size)
+        for i, name in enumerate(names):
+            if "outward_C" in name or "direction_C" in name:
+                p[i] = p0[i]  # keep unit vectors
+            elif "inertia_B" in name and name[-4] != name[-2]:  # products of inertia
+                j, k = int(name[-4]), int(name[-2])
+                diag = [p[names.index(f"{name[:-5]}[{m},{m}]")] for m in (j, k)]
+                p[i] = rng.uniform(-0.05, 0.05) * math.sqrt(diag[0] * diag[1])
+            elif name.startswith("stack_rates") or name == "environment.sideslip":
+                p[i] = rng.uniform(-0.03, 0.03)
+        numpy_model = nm.NumpyModel.from_model(problem, model, p)
+        x0 = numpy_model.x0()
+        np.testing.assert_allclose(x0, np.array(model.x0(p)).ravel(), rtol=1e-14, atol=1e-15)
+        _assert_rhs_agree(model, numpy_model, _random_states(x0, 5, seed=6), [0.2], p)
+
+
+def test_aero_outputs_agree(nominal, variant):
+    """Sideslip, coefficients and gaps of the numpy aero model against the model outputs."""
+    for _, model, numpy_model in (nominal, variant):
+        p = model.params.nominal()
+        tab = model.output_table
+        for x in _random_states(numpy_model.x0(), 10, seed=7):
+            y = np.array(model.outputs(0.3, x, p)).ravel()
+            C_CL = nm.dcm_321(*x[6:9])
+            for i, s in enumerate(numpy_model.strapons, start=1):
+                xi = x[12 * i:12 * i + 12]
+                rel_C = C_CL @ (xi[0:3] - x[0:3])
+                rel0_C = s.body.cg_L0 - numpy_model.core.cg_L0
+                _, _, diag = numpy_model.aero_loads(s, nm.dcm_321(*xi[6:9]), xi[3:6],
+                                                    rel_C, rel0_C)
+                for key, out in (("beta", "beta"), ("C_S", "C_S"), ("C_YM", "C_YM"),
+                                 ("C_A", "C_A"), ("d", "gap_opened"), ("dx", "fall_aft")):
+                    got = y[tab.index(f"{out}_{s.name}")]
+                    assert got == pytest.approx(diag[key], rel=1e-10, abs=1e-13), (s.name, key)
+
+
+def test_calibration_reproduced(nominal, variant):
+    """Slopes and zero-gap interference from Table 1, computed without the package."""
+    for problem, model, _ in (nominal, variant):
+        env = problem.environment
+        speed = env.mach * env.speed_of_sound
+        b = math.radians(env.sideslip_deg)
+        values = dict(zip(model.params.names, model.params.values, strict=True))
+        for name, s in problem.strapons.items():
+            aero = s.aero
+            e = np.array(s.outward_C)
+
+            def beta(incidence_deg, e=e, speed=speed, b=b):
+                a = math.radians(incidence_deg)
+                u = speed * np.array([math.cos(a) * math.cos(b), math.sin(b),
+                                      math.sin(a) * math.cos(b)])
+                return math.atan2(u @ e, u[0])
+
+            low, high = sorted(aero.tests, key=lambda tp: abs(
+                tp.incidence_deg - aero.calibration_incidence_deg))
+            for coef in ("C_S", "C_YM"):
+                def average(tp, coef=coef):
+                    test = getattr(tp, coef)
+                    return float(np.mean(test.top + test.bottom))
+
+                expected = nm.calibrate_linear(
+                    (beta(low.incidence_deg), average(low)),
+                    (beta(high.incidence_deg), average(high)),
+                    aero.free_body_intercept.get(coef, 0.0))
+                pre = f"strapons.{name}.aero.{coef}"
+                got = tuple(values[f"{pre}.{k}"] for k in ("intercept", "slope", "interference0"))
+                np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-14)
+
+
+def _two_integrators(problem, model, numpy_model, tol: float):
+    """States on the output grid: scipy DOP853 (numpy) and CVODES (CasADi)."""
+    grid = output_grid(problem.simulation)
+    sol = solve_ivp(numpy_model.rhs, (0.0, grid[-1]), numpy_model.x0(), method="DOP853",
+                    t_eval=grid, rtol=tol, atol=tol)
+    assert sol.status == 0, sol.message
+    sim = problem.simulation.model_copy(update={"rtol": tol, "atol": tol})
+    traj = simulate(model, model.params.nominal(), sim)
+    return grid, sol.y.T, traj
+
+
+@pytest.mark.parametrize("case", ["nominal", "variant"])
+def test_trajectories_agree(case, request):
+    """Independent model + DOP853 against CasADi model + CVODES, both tight."""
+    problem, model, numpy_model = request.getfixturevalue(case)
+    grid, X_np, traj = _two_integrators(problem, model, numpy_model, tol=1e-12)
+    for body in model.body_names:
+        cols = [model.states.index(f"{body}.{q}") for q in ("x_L", "y_L", "z_L")]
+        dist = np.linalg.norm(X_np[:, cols] - traj.x[:, cols], axis=1)
+        assert dist.max() < 1e-6, f"{body}: positions differ by {dist.max():.2e} m"
+        cols = [model.states.index(f"{body}.{q}") for q in ("phi", "theta", "psi")]
+        assert np.abs(X_np[:, cols] - traj.x[:, cols]).max() < 1e-7
+    Y_np = np.array(model.outputs.map(len(grid))(grid, X_np.T, model.params.nominal())).T
+    for s in model.strapon_names:
+        k = model.output_table.index(f"clearance_{s}")
+        diff = np.abs(Y_np[:, k] - traj.y[:, k]).max()
+        assert diff < 1e-6, f"clearance_{s} histories differ by {diff:.2e} m"
+    # the run is not trivially static: the strap-ons have moved out and fallen aft
+    assert traj[f"gap_opened_{model.strapon_names[0]}"][-1] > 0.5
