@@ -45,7 +45,7 @@ as fixed in the strap-on's axes; ``x_S = (1, 0, 0)``):
   with ``v_air_L = V (cos a cos b, sin b, sin a cos b)``:
   ``beta = atan2(u_S . e, u_S[0])``, lateral gap opened ``d = rho - rho0``
   and aft fall ``dx`` of the strap-on CG in core axes,
-  ``C_S = k_SF (a + b beta) + k_SI I0 g(d)`` (``g = exp(-d/l)`` or
+  ``C_S = k_SF (a + b beta) + k_SI I0 g(d)`` (``g = exp(-max(d, 0)/l)`` or
   ``1 / (1 + max(d, 0)/l)^2``), ``C_YM`` likewise,
   ``C_A = k_A (C_Af + (C_A0 - C_Af) exp(-max(dx, 0) / l_A))``;
   force ``q S (-C_A x_S + C_S e)``, moment ``q S l C_YM (x_S x e)``.
@@ -348,7 +348,7 @@ class NumpyModel:
         d = math.hypot(rel_C[1], rel_C[2]) - math.hypot(rel0_C[1], rel0_C[2])
         dx = -(rel_C[0] - rel0_C[0])
         if ae.law == "exponential":
-            decay = math.exp(-d / ae.decay_length)
+            decay = math.exp(-max(d, 0.0) / ae.decay_length)
         else:
             decay = 1.0 / (1.0 + max(d, 0.0) / ae.decay_length) ** 2
         k = ae.k

@@ -31,7 +31,8 @@ environment:
   sideslip_deg: 0.0         # vehicle sideslip: the paper's study is in the pitch plane
   # ASSUMPTION: gravity at 14 km (9.76 m/s^2) with the vehicle pitched 60 deg
   # above the horizon, wings level: g_L = 9.76 * (-sin 60, 0, cos 60). Uniform
-  # gravity does not change the relative motion; it is kept for completeness.
+  # gravity accelerates all bodies alike, but it turns each strap-on's velocity
+  # relative to the air (~0.45 deg/s) and so its incidence: it stays on.
   gravity_L: [-8.452, 0.0, 4.880]
 
 # ASSUMPTION: W0 = 0. The paper gives no vehicle rates at separation; a
@@ -44,65 +45,79 @@ analysis:
   # What the 25 % heuristic, the worst-case NLP and the margins minimise. The
   # springs release the strap-ons by t = 0.05 s and in every run we made the
   # clearance then grows monotonically, so its minimum over the whole run is
-  # the initial 0.10 m gap, the same for any aerodynamics. The metric is
-  # therefore the clearance from 0.5 s on, while the strap-ons still lie
-  # alongside the core: the gap build-up of the paper's Figs. 6 and 9.
-  # Collision checks always cover the whole run.
-  window: [0.5, 1.5]
+  # the initial 0.10 m gap, the same for any aerodynamics. The metric is the
+  # minimum clearance over 0.5-0.85 s, while the strap-ons still lie alongside
+  # the core (their noses pass the core base at about 0.92 s): the gap
+  # build-up of the paper's Figs. 6 and 9. As the clearance keeps growing, the
+  # minimum falls at 0.5 s in every run so far: in effect, the clearance at
+  # 0.5 s. Collision checks always cover the whole run.
+  window: [0.5, 0.85]
 
 core:
   # ASSUMPTION (ASLV public data, DESIGN.md 3): 40 t at lift-off, two strap-ons
   # of ~10.8 t each (8.6 t propellant + ~2.2 t inert) => core at separation
-  # ~17.4 t, its loaded first stage (~10.8 t) in the lowest 10 m.
-  mass: 17400.0
-  # Two-segment slender-rod estimate about the CG: 10.8 t over 10 m centred
-  # 3.8 m aft of it, 6.6 t over 13.5 m centred 7.95 m forward =>
-  # Iyy = Izz = 7.6e5 kg m^2; Ixx ~ 0.6 * m r^2 for the propellant annulus.
+  # 40 - 2 * 10.8 = 18.4 t, its loaded first stage (~10.8 t, it ignites at
+  # strap-on burn-out) in the lowest 10 m, the other 7.6 t above it.
+  mass: 18400.0
+  # Two-segment slender-rod estimate: 10.8 t over 0-10 m above the base
+  # (centroid 5 m), 7.6 t over 10-23.5 m (centroid 16.75 m) => CG 9.85 m above
+  # the base; Iyy = Izz = 10.8e3 (10^2/12 + 4.85^2) + 7.6e3 (13.5^2/12 +
+  # 6.90^2) = 8.2e5 kg m^2; Ixx ~ 0.6 m r^2 = 2760 (propellant annulus).
   inertia_B:
-    - [2600.0, 0.0, 0.0]
-    - [0.0, 7.6e5, 0.0]
-    - [0.0, 0.0, 7.6e5]
+    - [2760.0, 0.0, 0.0]
+    - [0.0, 8.2e5, 0.0]
+    - [0.0, 0.0, 8.2e5]
   cg_L: [0.0, 0.0, 0.0]       # the stack reference point is the core CG
   surface:
-    # 23.5 m long, 1 m diameter; CG 8.8 m above the base (segment estimate above).
-    x_aft: -8.8
-    x_nose: 14.7
+    # 23.5 m long, 1 m diameter; CG 9.85 m above the base (estimate above).
+    x_aft: -9.85
+    x_nose: 13.65
     radius: 0.5
     nose_length: 2.5          # ASSUMPTION: heat-shield ogive approximated as a cone
   thrust:
-    force_B: [364000.0, 0.0, 0.0]   # Table 2: core thrust (vac) at separation, on the axis
+    # Table 2: core thrust (vac) at separation, on the axis. The paper gives
+    # vacuum values only; at 14 km (14 kPa ambient) the delivered thrust is a
+    # few % lower, which would slow the core's forward run (conservative).
+    force_B: [364000.0, 0.0, 0.0]
     moment_B: [0.0, 0.0, 0.0]
+  # ASSUMPTION: no aerodynamic loads on the core (the paper models only the
+  # strap-ons'; the core's normal force at 4 deg, ~3 kN, is balanced by its
+  # control system, which this model does not include).
 
 strapons:
   leeward:
-    # ASSUMPTION: burnt-out SLV-3 first stage, ~2.0 t inert (10.8 t - 8.6 t
-    # propellant, less residuals), 10 m long, 1 m diameter.
-    mass: 2000.0
-    # Thin cylindrical shell: Ixx = m r^2 (0.9 for nozzle/closures),
-    # Iyy = Izz = m (r^2/2 + L^2/12) = 16900 kg m^2.
+    # ASSUMPTION: burnt-out SLV-3 first stage, 10.8 t - 8.6 t propellant =
+    # 2.2 t inert (residual propellant would add to it), 10 m long, 1 m diameter.
+    mass: 2200.0
+    # Thin cylindrical shell: Ixx = 0.9 m r^2 = 495 (nozzle and closures near
+    # the axis), Iyy = Izz = m (r^2/2 + L^2/12) = 18600 kg m^2.
     inertia_B:
-      - [450.0, 0.0, 0.0]
-      - [0.0, 16900.0, 0.0]
-      - [0.0, 0.0, 16900.0]
+      - [495.0, 0.0, 0.0]
+      - [0.0, 18600.0, 0.0]
+      - [0.0, 0.0, 18600.0]
     # ASSUMPTION: bases of core and strap-on at one station; strap-on CG 4.5 m
-    # above its base (nozzle mass aft) => x = -8.8 + 4.5 = -4.3 m. Lateral
+    # above its base (nozzle mass aft) => x = -9.85 + 4.5 = -5.35 m. Lateral
     # offset = core radius + strap-on radius + 0.10 m initial surface gap.
-    cg_L: [-4.3, 0.0, -1.1]
+    cg_L: [-5.35, 0.0, -1.1]
     outward_C: [0.0, 0.0, -1.0]
     surface: {x_aft: -4.5, x_nose: 5.5, radius: 0.5, nose_length: 1.5}
     # Table 2, "Force and moments due to tail-off thrust": axial 2.7 kN, side
-    # -0.391 kN (towards the core), yawing moment 1.329 kN m (nose opening).
+    # -0.391 kN (towards the core), yawing moment 1.329 kN m (nose opening),
+    # held constant over the run (the paper gives no tail-off history).
     tail_off: {axial: 2700.0, side: -391.0, yawing_moment: 1329.0}
     springs:
       # Table 2: two lower springs 788 kN/m, two upper 516 kN/m, all 90 mm.
       # ASSUMPTION on stations: upper pair 3.8 m forward of the strap-on CG
       # (just aft of its nose cone), lower pair 4.0 m aft (above the nozzle),
-      # each pair 0.25 m either side of the separation plane, acting between
-      # facing surfaces along the outward direction.
-      - {stiffness: 516000.0, compression: 0.09, core_point_C: [-0.5, 0.25, -0.5], strapon_point_S: [3.8, 0.25, 0.5]}
-      - {stiffness: 516000.0, compression: 0.09, core_point_C: [-0.5, -0.25, -0.5], strapon_point_S: [3.8, -0.25, 0.5]}
-      - {stiffness: 788000.0, compression: 0.09, core_point_C: [-8.3, 0.25, -0.5], strapon_point_S: [-4.0, 0.25, 0.5]}
-      - {stiffness: 788000.0, compression: 0.09, core_point_C: [-8.3, -0.25, -0.5], strapon_point_S: [-4.0, -0.25, 0.5]}
+      # each pair 0.25 m either side of the separation plane, pressing on the
+      # strap-on at the level of its facing generator line (z = +-0.5: 6 cm
+      # off the curved surface at y = +-0.25; only the moment arms matter).
+      # Core points: the strap-on points' stations, x = -5.35 + 3.8 = -1.55 m
+      # and -5.35 - 4.0 = -9.35 m.
+      - {stiffness: 516000.0, compression: 0.09, core_point_C: [-1.55, 0.25, -0.5], strapon_point_S: [3.8, 0.25, 0.5]}
+      - {stiffness: 516000.0, compression: 0.09, core_point_C: [-1.55, -0.25, -0.5], strapon_point_S: [3.8, -0.25, 0.5]}
+      - {stiffness: 788000.0, compression: 0.09, core_point_C: [-9.35, 0.25, -0.5], strapon_point_S: [-4.0, 0.25, 0.5]}
+      - {stiffness: 788000.0, compression: 0.09, core_point_C: [-9.35, -0.25, -0.5], strapon_point_S: [-4.0, -0.25, 0.5]}
     aero: &aero_common
       reference_area: 0.7854      # [m^2] ASSUMPTION: strap-on cross-section (1 m diameter)
       reference_length: 1.0       # [m] ASSUMPTION: strap-on diameter; moments about its CG
@@ -128,20 +143,20 @@ strapons:
       # gap dependence is assumed (zero-gap value = free value).
       axial: {C_A_zero_gap: 0.5, C_A_free: 0.5, decay_length: 5.0}
   windward:
-    mass: 2000.0
+    mass: 2200.0
     inertia_B:
-      - [450.0, 0.0, 0.0]
-      - [0.0, 16900.0, 0.0]
-      - [0.0, 0.0, 16900.0]
-    cg_L: [-4.3, 0.0, 1.1]       # mirror image of the leeward strap-on
+      - [495.0, 0.0, 0.0]
+      - [0.0, 18600.0, 0.0]
+      - [0.0, 0.0, 18600.0]
+    cg_L: [-5.35, 0.0, 1.1]       # mirror image of the leeward strap-on
     outward_C: [0.0, 0.0, 1.0]
     surface: {x_aft: -4.5, x_nose: 5.5, radius: 0.5, nose_length: 1.5}
     tail_off: {axial: 2700.0, side: -391.0, yawing_moment: 1329.0}
     springs:
-      - {stiffness: 516000.0, compression: 0.09, core_point_C: [-0.5, 0.25, 0.5], strapon_point_S: [3.8, 0.25, -0.5]}
-      - {stiffness: 516000.0, compression: 0.09, core_point_C: [-0.5, -0.25, 0.5], strapon_point_S: [3.8, -0.25, -0.5]}
-      - {stiffness: 788000.0, compression: 0.09, core_point_C: [-8.3, 0.25, 0.5], strapon_point_S: [-4.0, 0.25, -0.5]}
-      - {stiffness: 788000.0, compression: 0.09, core_point_C: [-8.3, -0.25, 0.5], strapon_point_S: [-4.0, -0.25, -0.5]}
+      - {stiffness: 516000.0, compression: 0.09, core_point_C: [-1.55, 0.25, 0.5], strapon_point_S: [3.8, 0.25, -0.5]}
+      - {stiffness: 516000.0, compression: 0.09, core_point_C: [-1.55, -0.25, 0.5], strapon_point_S: [3.8, -0.25, -0.5]}
+      - {stiffness: 788000.0, compression: 0.09, core_point_C: [-9.35, 0.25, 0.5], strapon_point_S: [-4.0, 0.25, -0.5]}
+      - {stiffness: 788000.0, compression: 0.09, core_point_C: [-9.35, -0.25, 0.5], strapon_point_S: [-4.0, -0.25, -0.5]}
     aero:
       <<: *aero_common
       # Table 1 (windward), as printed.

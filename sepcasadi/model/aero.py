@@ -127,8 +127,10 @@ class AeroLoads:
 
 def interference_decay(d: ca.SX, length: ca.SX, law: str) -> ca.SX:
     """Factor of the zero-gap interference at opened gap ``d`` [m]."""
+    # Clamped at d = 0: the zero-gap calibration is not extrapolated to a
+    # closing gap (that would grow the repulsive interference: unsafe).
     if law == "exponential":
-        return ca.exp(-d / length)
+        return ca.exp(-ca.fmax(d, 0) / length)
     if law == "inverse_square":
         return 1.0 / (1.0 + ca.fmax(d, 0) / length) ** 2
     raise ValueError(f"unknown interference law {law!r}")
