@@ -8,6 +8,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from sepcasadi.codegen.compiled_dae import compiled_dae
+from sepcasadi.codegen.compiler import CompileError
 from sepcasadi.config.schema import Simulation
 from sepcasadi.model.model import Model
 
@@ -61,11 +63,25 @@ def output_grid(sim: Simulation) -> np.ndarray:
 
 def make_integrator(model: Model, sim: Simulation, grid: np.ndarray | None = None,
                     **extra: object) -> ca.Function:
-    """CasADi integrator ``(x0, p) -> xf`` on the output grid (t = 0 excluded)."""
+    """CasADi integrator ``(x0, p) -> xf`` on the output grid (t = 0 excluded).
+
+    With ``sim.compiled`` the right-hand side and the derivatives the
+    integrator uses are generated C, compiled once and cached on disk
+    (:mod:`sepcasadi.codegen.compiled_dae`); states and first-order
+    sensitivities are the same as without. Raises IntegrationError if that
+    needs a compiler and there is none, or compiling fails.
+    """
     grid = output_grid(sim) if grid is None else grid
-    t, x, p = (ca.SX.sym("t"), ca.SX.sym("x", model.f.size1_in(1)),
-               ca.SX.sym("p", model.f.size1_in(2)))
-    dae = {"t": t, "x": x, "p": p, "ode": model.f(t, x, p)}
+    dae: dict[str, ca.SX] | ca.Function
+    if sim.compiled:
+        try:
+            dae = compiled_dae(model)
+        except CompileError as exc:
+            raise IntegrationError(f"simulation.compiled: {exc}") from None
+    else:
+        t, x, p = (ca.SX.sym("t"), ca.SX.sym("x", model.f.size1_in(1)),
+                   ca.SX.sym("p", model.f.size1_in(2)))
+        dae = {"t": t, "x": x, "p": p, "ode": model.f(t, x, p)}
     opts: dict[str, object] = {}
     if sim.integrator in ("cvodes", "idas"):
         opts.update(abstol=sim.atol, reltol=sim.rtol, max_num_steps=200000)
