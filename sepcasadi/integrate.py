@@ -121,12 +121,19 @@ def simulate(model: Model, p: np.ndarray, sim: Simulation,
 
 
 def check_euler_domain(traj: Trajectory, max_theta_deg: float) -> None:
-    """Raise if any body's theta approaches the 3-2-1 singularity."""
+    """Raise if any body's theta approaches the 3-2-1 singularity (the first to do so)."""
+    limit = math.radians(max_theta_deg)
+    first: tuple[int, str] | None = None
     for body in traj.model.body_names:
-        theta = np.abs(traj[f"{body}.theta"])
-        if theta.max() > math.radians(max_theta_deg):
-            k = int(np.argmax(theta > math.radians(max_theta_deg)))
-            raise IntegrationError(
-                f"{body}: theta reached {math.degrees(theta[k]):.1f} deg at t = {traj.t[k]:.4g} s;"
-                " 3-2-1 Euler angles are singular at +-90 deg"
-            )
+        beyond = np.abs(traj[f"{body}.theta"]) > limit
+        if beyond.any():
+            k = int(np.argmax(beyond))
+            if first is None or k < first[0]:
+                first = (k, body)
+    if first is not None:
+        k, body = first
+        theta = abs(traj[f"{body}.theta"][k])
+        raise IntegrationError(
+            f"{body}: theta reached {math.degrees(theta):.1f} deg at t = {traj.t[k]:.4g} s;"
+            " 3-2-1 Euler angles are singular at +-90 deg"
+        )
