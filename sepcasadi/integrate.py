@@ -85,6 +85,10 @@ def make_integrator(model: Model, sim: Simulation, grid: np.ndarray | None = Non
     opts: dict[str, object] = {}
     if sim.integrator in ("cvodes", "idas"):
         opts.update(abstol=sim.atol, reltol=sim.rtol, max_num_steps=200000)
+    if sim.integrator == "cvodes" and sim.method == "adams":
+        # Non-stiff model: Adams with functional iteration needs no Jacobian
+        # (2x faster than BDF/Newton here, same accuracy; benchmarks/).
+        opts.update(linear_multistep_method="adams", nonlinear_solver_iteration="functional")
     elif sim.integrator == "rk":
         opts.update(number_of_finite_elements=max(1, int(math.ceil(sim.t_final / 1e-4 /
                                                                   (len(grid) - 1)))))

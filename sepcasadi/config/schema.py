@@ -247,6 +247,10 @@ class Simulation(Strict):
     t_final: Positive = Field(description="[s]")
     n_output: Annotated[int, Field(ge=2)] = 201
     integrator: Literal["cvodes", "idas", "rk", "collocation"] = "cvodes"
+    method: Literal["adams", "bdf"] = Field(
+        "adams", description="CVODES multistep method: adams (functional iteration; the "
+        "model is not stiff, fastest measured) or bdf (Newton)"
+    )
     rtol: Positive = 1e-10
     atol: Positive = 1e-10
     contact_smoothing: Positive = Field(
