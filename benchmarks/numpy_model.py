@@ -38,9 +38,11 @@ as fixed in the strap-on's axes; ``x_S = (1, 0, 0)``):
 - spring j between core point ``c`` (core axes) and strap-on point ``s``
   (strap-on axes), line of action ``n_C`` fixed in the core:
   ``n_L = C_CL^T n_C``, extension ``ext = (P_S - P_C) . n_L - (P_S0 - P_C0) . n_C``,
-  force on the strap-on ``k w log(1 + exp((delta0 - ext) / w)) n_L`` at its
+  force on the strap-on ``g k w log(1 + exp((delta0 - ext) / w)) n_L`` at its
   point ``s``, and the opposite on the core at the same (contact) point
-  ``P_S`` (a collinear pair), moments about each CG;
+  ``P_S`` (a collinear pair), moments about each CG; the pad gate
+  ``g = (1 + tanh(100 (pad^2 - |slip|^2) / pad^2)) / 2`` with ``slip`` the
+  part of ``C_CL (P_S - P_C) - (P_S0 - P_C0)`` perpendicular to ``n_C``;
 - aero on each strap-on, air-relative velocity ``u_S = C_SL v_air_L + v_B``
   with ``v_air_L = V (cos a cos b, sin b, sin a cos b)``:
   ``beta = atan2(u_S . e, u_S[0])``, lateral gap opened ``d = rho - rho0``
@@ -164,6 +166,8 @@ class SpringsNp:
     direction_C: np.ndarray  # (n, 3)
     extension_offset: np.ndarray  # (n,)
     strapon_arm_S: np.ndarray  # (3, 3n) [skew(s_1) .. skew(s_n)]: sum_j s_j x F_j = arm @ F.ravel()
+    pad_radius: np.ndarray  # (n,) [m] the tip pushes only while its sideways slip is below it
+    slip0_C: np.ndarray  # (n, 3) part of P_S0 - P_C0 perpendicular to n_C [m]
 
 
 @dataclass(frozen=True)
@@ -274,7 +278,8 @@ class NumpyModel:
             tail_table = self._table(r, f"{pre}.tail_off", cfg.tail_off.table)
         springs = None
         if self.forces.springs and cfg.springs:
-            rows = {"k": [], "d0": [], "c": [], "s": [], "n": [], "off": []}
+            rows = {"k": [], "d0": [], "c": [], "s": [], "n": [], "off": [], "pad": [],
+                    "slip0": []}
             for j, sp in enumerate(cfg.springs):
                 sp_pre = f"{pre}.springs.{j}"
                 n_C = e if sp.direction_C is None else r.vector(f"{sp_pre}.direction_C")
@@ -285,10 +290,15 @@ class NumpyModel:
                 rows["c"].append(c)
                 rows["s"].append(s)
                 rows["n"].append(n_C)
-                rows["off"].append(float(((body.cg_L0 + s) - (self.core.cg_L0 + c)) @ n_C))
+                gap0 = (body.cg_L0 + s) - (self.core.cg_L0 + c)
+                rows["off"].append(float(gap0 @ n_C))
+                rows["slip0"].append(gap0 - (gap0 @ n_C) * n_C)
+                rows["pad"].append(r.scalar(f"{sp_pre}.pad_radius"))
             springs = SpringsNp(
                 *(np.array(rows[k]) for k in ("k", "d0", "c", "s", "n", "off")),
                 strapon_arm_S=np.hstack([skew(s) for s in rows["s"]]),
+                pad_radius=np.array(rows["pad"]),
+                slip0_C=np.array(rows["slip0"]),
             )
         aero = None
         if self.forces.aero:
@@ -405,7 +415,12 @@ class NumpyModel:
                 P_S = r_L[i] + sp.strapon_point_S @ C_SL
                 P_C = r_L[0] + sp.core_point_C @ C_CL
                 extension = ((P_S - P_C) * n_L).sum(axis=1) - sp.extension_offset
-                magnitude = sp.stiffness * self.width * np.logaddexp(
+                gap_C = (P_S - P_C) @ C_CL.T
+                slip_C = (gap_C - (gap_C * sp.direction_C).sum(axis=1)[:, None]
+                          * sp.direction_C) - sp.slip0_C
+                pad2 = sp.pad_radius**2
+                on_pad = 0.5 * (1.0 + np.tanh(100.0 * (pad2 - (slip_C**2).sum(axis=1)) / pad2))
+                magnitude = on_pad * sp.stiffness * self.width * np.logaddexp(
                     0.0, (sp.compression - extension) / self.width)
                 f_on_S_L = magnitude[:, None] * n_L
                 F_S = f_on_S_L @ C_SL.T

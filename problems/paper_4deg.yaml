@@ -113,11 +113,13 @@ strapons:
       # strap-on at the level of its facing generator line (z = +-0.5: 6 cm
       # off the curved surface at y = +-0.25; only the moment arms matter).
       # Core points: the strap-on points' stations, x = -5.35 + 3.8 = -1.55 m
-      # and -5.35 - 4.0 = -9.35 m.
-      - {stiffness: 516000.0, compression: 0.09, core_point_C: [-1.55, 0.25, -0.5], strapon_point_S: [3.8, 0.25, 0.5]}
-      - {stiffness: 516000.0, compression: 0.09, core_point_C: [-1.55, -0.25, -0.5], strapon_point_S: [3.8, -0.25, 0.5]}
-      - {stiffness: 788000.0, compression: 0.09, core_point_C: [-9.35, 0.25, -0.5], strapon_point_S: [-4.0, 0.25, 0.5]}
-      - {stiffness: 788000.0, compression: 0.09, core_point_C: [-9.35, -0.25, -0.5], strapon_point_S: [-4.0, -0.25, 0.5]}
+      # and -5.35 - 4.0 = -9.35 m. ASSUMPTION: each spring tip presses on a
+      # pad of 0.15 m radius (pad_radius): a strap-on that has
+      # slipped further sideways is out of reach of its springs.
+      - {stiffness: 516000.0, compression: 0.09, core_point_C: [-1.55, 0.25, -0.5], strapon_point_S: [3.8, 0.25, 0.5], pad_radius: 0.15}
+      - {stiffness: 516000.0, compression: 0.09, core_point_C: [-1.55, -0.25, -0.5], strapon_point_S: [3.8, -0.25, 0.5], pad_radius: 0.15}
+      - {stiffness: 788000.0, compression: 0.09, core_point_C: [-9.35, 0.25, -0.5], strapon_point_S: [-4.0, 0.25, 0.5], pad_radius: 0.15}
+      - {stiffness: 788000.0, compression: 0.09, core_point_C: [-9.35, -0.25, -0.5], strapon_point_S: [-4.0, -0.25, 0.5], pad_radius: 0.15}
     aero: &aero_common
       reference_area: 0.7854      # [m^2] ASSUMPTION: strap-on cross-section (1 m diameter)
       reference_length: 1.0       # [m] ASSUMPTION: strap-on diameter; moments about its CG
@@ -153,10 +155,10 @@ strapons:
     surface: {x_aft: -4.5, x_nose: 5.5, radius: 0.5, nose_length: 1.5}
     tail_off: {axial: 2700.0, side: -391.0, yawing_moment: 1329.0}
     springs:
-      - {stiffness: 516000.0, compression: 0.09, core_point_C: [-1.55, 0.25, 0.5], strapon_point_S: [3.8, 0.25, -0.5]}
-      - {stiffness: 516000.0, compression: 0.09, core_point_C: [-1.55, -0.25, 0.5], strapon_point_S: [3.8, -0.25, -0.5]}
-      - {stiffness: 788000.0, compression: 0.09, core_point_C: [-9.35, 0.25, 0.5], strapon_point_S: [-4.0, 0.25, -0.5]}
-      - {stiffness: 788000.0, compression: 0.09, core_point_C: [-9.35, -0.25, 0.5], strapon_point_S: [-4.0, -0.25, -0.5]}
+      - {stiffness: 516000.0, compression: 0.09, core_point_C: [-1.55, 0.25, 0.5], strapon_point_S: [3.8, 0.25, -0.5], pad_radius: 0.15}
+      - {stiffness: 516000.0, compression: 0.09, core_point_C: [-1.55, -0.25, 0.5], strapon_point_S: [3.8, -0.25, -0.5], pad_radius: 0.15}
+      - {stiffness: 788000.0, compression: 0.09, core_point_C: [-9.35, 0.25, 0.5], strapon_point_S: [-4.0, 0.25, -0.5], pad_radius: 0.15}
+      - {stiffness: 788000.0, compression: 0.09, core_point_C: [-9.35, -0.25, 0.5], strapon_point_S: [-4.0, -0.25, -0.5], pad_radius: 0.15}
     aero:
       <<: *aero_common
       # Table 1 (windward), as printed.

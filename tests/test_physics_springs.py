@@ -405,3 +405,22 @@ def test_dcm_helper_is_the_321_sequence():
         rz = np.array([[math.cos(psi), math.sin(psi), 0],
                        [-math.sin(psi), math.cos(psi), 0], [0, 0, 1]])
         np.testing.assert_allclose(dcm_321(phi, theta, psi), rx @ ry @ rz, atol=1e-15)
+
+
+def test_spring_pushes_only_while_its_tip_is_on_the_pad(paper_problem):
+    """A strap-on slipped sideways past pad_radius is out of reach of its springs."""
+    import numpy as np
+
+    from sepcasadi.model.build import build_model
+
+    model = build_model(paper_problem)
+    p = model.params.nominal()
+    k_out = model.output_table.index("spring_force_windward")
+    full = sum(s.stiffness * s.compression for s in paper_problem.strapons["windward"].springs)
+    pad = paper_problem.strapons["windward"].springs[0].pad_radius
+    sl = model.state_slice("windward")
+    for slip, expected in ((0.0, full), (0.8 * pad, full), (1.2 * pad, 0.0), (3.0, 0.0)):
+        x = np.array(model.x0(p)).ravel()
+        x[sl.start] += slip  # along the core axis: perpendicular to the line of action
+        force = float(model.outputs(0.0, x, p)[k_out])
+        assert force == pytest.approx(expected, rel=1e-9, abs=1e-6)

@@ -113,6 +113,9 @@ class Spring(Strict):
     direction_C: Vec3 | None = Field(
         None, description="unit line of action in core axes; default: the strap-on's outward"
     )
+    pad_radius: Positive = Field(
+        0.15, description="[m] the spring pushes only while its tip stays on a pad this size"
+    )
 
     @field_validator("direction_C")
     @classmethod

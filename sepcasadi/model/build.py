@@ -168,6 +168,7 @@ def _add_springs(pb, problem: Problem, core: _BodyParts, straps, outward, outs) 
                 direction_C=direction,
                 core_cg_L0=core.cg_L0,
                 strapon_cg_L0=s.cg_L0,
+                pad_radius=pb.scalar(f"{pre}.pad_radius", sp.pad_radius, "m"),
             ), width)
             core.force.append(loads.force_C)
             core.moment.append(loads.moment_C)

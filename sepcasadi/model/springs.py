@@ -7,7 +7,13 @@ t = 0. The spring is guided by the core and presses on the strap-on point:
 the force on the strap-on acts there, and its reaction on the core acts at
 the same point (collinear pair: internal, momentum and angular momentum are
 conserved). It pushes with ``k (delta0 - s)`` while ``s < delta0`` (the stroke)
-and not at all beyond. The end of contact is smoothed with a softplus of
+and not at all beyond. It presses on a pad of radius ``pad_radius`` on the
+strap-on: once the strap-on point has slipped sideways (perpendicular to the
+line of action, relative to the core point) by more than that, the spring no
+longer touches it, so a tumbling strap-on far from the core never re-engages
+it. The gate is a logistic step in the squared slip, of width pad^2 / 200:
+it is 1 to machine precision while the slip is below 0.9 pad. The end of
+contact is smoothed with a softplus of
 width ``w``: force ``k * softplus(delta0 - s, w)``. The spring energy it
 releases then exceeds ``k delta0^2 / 2`` by ``k w^2 pi^2 / 6``, a relative
 error ``(pi^2 / 3) (w / delta0)^2`` (4e-6 for w = 0.1 mm, delta0 = 90 mm).
@@ -34,6 +40,7 @@ class SpringParams:
     direction_C: ca.SX
     core_cg_L0: ca.SX
     strapon_cg_L0: ca.SX
+    pad_radius: ca.SX
 
 
 @dataclass(frozen=True)
@@ -68,7 +75,13 @@ def spring_loads(
     # At t = 0 all body frames coincide with L.
     gap0_L = (sp.strapon_cg_L0 + sp.strapon_point_S) - (sp.core_cg_L0 + sp.core_point_C)
     extension = ca.dot(gap_L, n_L) - ca.dot(gap0_L, sp.direction_C)
-    magnitude = sp.stiffness * softplus(sp.compression - extension, width)
+    # Sideways slip of the spring tip on its pad, in core axes (squared: smooth at 0).
+    gap_C = core.C_BL @ gap_L
+    slip_C = (gap_C - ca.dot(gap_C, sp.direction_C) * sp.direction_C) - (
+        gap0_L - ca.dot(gap0_L, sp.direction_C) * sp.direction_C)
+    pad2 = sp.pad_radius**2
+    on_pad = 0.5 * (1 + ca.tanh(100.0 * (pad2 - ca.dot(slip_C, slip_C)) / pad2))
+    magnitude = on_pad * sp.stiffness * softplus(sp.compression - extension, width)
     f_on_S_L = magnitude * n_L
     force_S = strapon.C_BL @ f_on_S_L
     force_C = -(core.C_BL @ f_on_S_L)
