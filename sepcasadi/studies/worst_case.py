@@ -59,13 +59,16 @@ from sepcasadi.nlp.shooting import (
     clearance_family,
     make_shooting,
 )
-from sepcasadi.output import figures
-from sepcasadi.output.tornado import panel_from_gradient, tornado
-from sepcasadi.output.writer import write_trajectory_csv
 from sepcasadi.studies.heuristic import heuristic_multipliers
 from sepcasadi.studies.nominal import beta_limits
 from sepcasadi.studies.sensitivity import ClearanceFunction, window_indices
 from sepcasadi.studies.summary import beta_validity_warnings, clearance_summary
+from sepcasadi.studies.worst_case_report import (
+    active_bounds,
+    margin_summary,
+    solver_info,
+    write_worst_case,
+)
 
 
 @dataclass(frozen=True)
@@ -335,10 +338,10 @@ def run_worst_case(problem: Problem, source: str | Path = "problem",
                                                                 strict=True)},
         "corners": {**corner_info, "n": len(corners), "search_settings": True},
         "samples": {"n": opts.n_samples, "design": "Latin hypercube", "seed": opts.seed},
-        "solver": _solver_info(search, family),
-        "active_bounds": _active_bounds(box, best),
+        "solver": solver_info(search, family),
+        "active_bounds": active_bounds(box, best),
         "sensitivities": {"nominal": _public(sens_nom), "worst_case": _public(sens_w)},
-        "robustness_margin": (_margin_summary(margin, setup, sim_acc, integ_acc)
+        "robustness_margin": (margin_summary(margin, setup, sim_acc, integ_acc)
                               if margin else None),
         "integrator": {"search": vars(opts.search),
                        "verification": {"rtol": sim_acc.rtol, "atol": sim_acc.atol,
@@ -364,34 +367,6 @@ def _metric_info(problem: Problem, setup: SearchSetup, traj: Trajectory) -> dict
             "active_strapon": setup.model.strapon_names[row], "active_t_s": float(traj.t[col])}
 
 
-def _solver_info(search: SearchResult, family: EntryFamily) -> dict[str, Any]:
-    best = search.best
-    return {
-        "name": "ipopt (L-BFGS), single shooting, CVODES adjoint sensitivities",
-        "status": best.status,
-        "iterations": best.iterations,
-        "starts": len(search.starts),
-        "starts_at_best": search.n_at_best,
-        "failed_starts": search.n_failed,
-        "same_optimum_tolerance_m": search.tolerance,
-        "per_start": [{"start": r.start.label, "value_m": r.value, "success": r.success,
-                       "status": r.status, "iterations": r.iterations, "entries_solved": r.rounds,
-                       "active": family.labels[r.entry], "seconds": r.seconds}
-                      for r in search.starts],
-    }
-
-
-def _active_bounds(box: UncertainBox, best: Any) -> dict[str, Any]:
-    lam = best.solution.lam_theta if best.solution is not None else np.zeros(len(box))
-    out = {}
-    for j, n in enumerate(box.names):
-        span = box.upper[j] - box.lower[j]
-        at = ("fixed" if span <= 0 else "lower" if best.theta[j] - box.lower[j] <= 1e-6 * span
-              else "upper" if box.upper[j] - best.theta[j] <= 1e-6 * span else "interior")
-        out[n] = {"value": float(best.theta[j]), "bound": at, "lam_x": float(lam[j])}
-    return out
-
-
 def _margin(problem: Problem, setup: SearchSetup, opts: WorstCaseOptions,
             theta_h: np.ndarray, theta_w: np.ndarray) -> MarginResult:
     """Bisection of the failure-free widening over the whole run (every clearance, and the
@@ -413,57 +388,6 @@ def _margin(problem: Problem, setup: SearchSetup, opts: WorstCaseOptions,
         seed=opts.seed)
     return robustness_margin(search.worst_at, problem.uncertainty.aero_fraction, opts.s_max,
                              opts.margin_tolerance, quick=search.quick)
-
-
-def _margin_summary(margin: MarginResult, setup: SearchSetup, sim: Simulation,
-                    integrator: ca.Function) -> dict[str, Any]:
-    """Margin entries, with both ends of the bracket re-simulated at tight tolerance.
-
-    The re-simulation allows theta up to 89.9 deg so that a case which tumbles
-    past ``simulation.max_theta_deg`` is still reported (flagged) rather than
-    lost: beyond that limit the problem's own runs would stop.
-    """
-    out = margin.as_dict(setup.box.names)
-    wide = sim.model_copy(update={"max_theta_deg": 89.9})
-    for key, step in (("at_margin", margin.at_margin), ("at_collision", margin.at_collision)):
-        if step is None:
-            continue
-        try:
-            traj = simulate(setup.model, setup.shooting.p_of(step.theta), wide, integrator)
-        except IntegrationError as exc:
-            out[key]["verified_min_clearance_m"] = None
-            out[key]["verification_note"] = str(exc)
-            continue
-        s = clearance_summary(traj)
-        theta = max(float(np.degrees(np.abs(traj[f"{b}.theta"]).max()))
-                    for b in setup.model.body_names)
-        out[key].update({
-            "verified_min_clearance_m": s["min_clearance_m"],
-            "verified_collision": s["collision"],
-            "max_abs_theta_deg": theta,
-            "beyond_max_theta": theta > sim.max_theta_deg,
-            "max_abs_beta_deg": {n: b.get("max_abs_beta_deg") for n, b in s["bodies"].items()},
-        })
-    return out
-
-
-def write_worst_case(result: WorstCaseResult, folder: Path, problem: Problem) -> list[str]:
-    """Figures, the tornado chart and the worst-case trajectory; the file names."""
-    runs = result.runs
-    figures.lateral_gap(runs, folder / "lateral_gap.png", f"{problem.name}: worst case")
-    figures.trace(runs, folder / "trace.png", title=f"{problem.name}: worst case")
-    box = result.setup.box
-    sens = result.summary["sensitivities"]
-    panels = {}
-    for label, key, theta in (("at nominal", "nominal", box.nominal),
-                              ("at the worst case", "worst_case", result.search.best.theta)):
-        g = np.array([sens[key]["gradient_m_per_unit"][n] for n in box.names])
-        panels[label] = panel_from_gradient(sens[key]["metric_m"], box.names, g, theta,
-                                            box.lower, box.upper)
-    tornado(panels, folder / "tornado.png", f"{problem.name}: sensitivity of the clearance "
-            "metric (AD derivative x distance to each bound)")
-    write_trajectory_csv(folder / "trajectory.csv", runs["worst case"])
-    return ["lateral_gap.png", "trace.png", "tornado.png", "trajectory.csv"]
 
 
 def run_cli(problem: Problem, args: Any, folder: Path) -> dict[str, Any]:
