@@ -36,6 +36,11 @@ def _parser() -> argparse.ArgumentParser:
                        help="results folder (default: results/<problem name>/<command>)")
         p.add_argument("--set", dest="overrides", action="append", default=None,
                        metavar="KEY=VALUE", help="override a problem-file entry by dotted path")
+        if name == "worst-case":
+            p.add_argument("--strapon", default=None,
+                           help="minimise this strap-on's clearance only (default: all)")
+            p.add_argument("--no-margin", action="store_true",
+                           help="skip the robustness-margin bisection (the slow part)")
         if name == "monte-carlo":
             p.add_argument("-n", type=int, default=1000, help="number of samples")
             p.add_argument("--seed", type=int, default=0, help="random seed")

@@ -43,6 +43,7 @@ import casadi as ca
 import numpy as np
 
 from sepcasadi.codegen.compiler import CompileError
+from sepcasadi.config.loader import ProblemError
 from sepcasadi.config.schema import Problem, Simulation
 from sepcasadi.errors import NumericalFailure
 from sepcasadi.integrate import IntegrationError, Trajectory, make_integrator, simulate
@@ -392,6 +393,11 @@ def _margin(problem: Problem, setup: SearchSetup, opts: WorstCaseOptions,
 
 def run_cli(problem: Problem, args: Any, folder: Path) -> dict[str, Any]:
     """``sepcasadi worst-case``: run, write files into ``folder``, return the summary."""
-    result = run_worst_case(problem, getattr(args, "problem", "problem"))
+    strapon = getattr(args, "strapon", None)
+    if strapon is not None and strapon not in problem.strapons:
+        raise ProblemError(f"{getattr(args, 'problem', 'problem')}: --strapon: no strap-on "
+                           f"named {strapon!r} (have {', '.join(problem.strapons)})")
+    options = WorstCaseOptions(strapon=strapon, margin=not getattr(args, "no_margin", False))
+    result = run_worst_case(problem, getattr(args, "problem", "problem"), options)
     files = write_worst_case(result, folder, problem)
     return {**result.summary, "files": files}
