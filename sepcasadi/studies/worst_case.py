@@ -54,12 +54,7 @@ from sepcasadi.nlp.formulation import EntryFamily, WorstCaseNLP, build_worst_cas
 from sepcasadi.nlp.margin import MarginResult, robustness_margin
 from sepcasadi.nlp.margin_search import MarginSearch
 from sepcasadi.nlp.multistart import SearchResult, Start, multistart, screen_starts
-from sepcasadi.nlp.shooting import (
-    IntegratorSettings,
-    Shooting,
-    clearance_family,
-    make_shooting,
-)
+from sepcasadi.nlp.shooting import IntegratorSettings, Shooting, clearance_family, make_shooting
 from sepcasadi.studies.heuristic import heuristic_multipliers
 from sepcasadi.studies.nominal import beta_limits
 from sepcasadi.studies.sensitivity import ClearanceFunction, window_indices
@@ -67,6 +62,7 @@ from sepcasadi.studies.summary import beta_validity_warnings, clearance_summary
 from sepcasadi.studies.worst_case_report import (
     active_bounds,
     margin_summary,
+    public_entries,
     solver_info,
     write_worst_case,
 )
@@ -341,7 +337,8 @@ def run_worst_case(problem: Problem, source: str | Path = "problem",
         "samples": {"n": opts.n_samples, "design": "Latin hypercube", "seed": opts.seed},
         "solver": solver_info(search, family),
         "active_bounds": active_bounds(box, best),
-        "sensitivities": {"nominal": _public(sens_nom), "worst_case": _public(sens_w)},
+        "sensitivities": {"nominal": public_entries(sens_nom),
+                          "worst_case": public_entries(sens_w)},
         "robustness_margin": (margin_summary(margin, setup, sim_acc, integ_acc)
                               if margin else None),
         "integrator": {"search": vars(opts.search),
@@ -354,10 +351,6 @@ def run_worst_case(problem: Problem, source: str | Path = "problem",
              "of the box, not a certified local minimum)"]),
     }
     return WorstCaseResult(runs, summary, setup, search, margin)
-
-
-def _public(sens: dict[str, Any]) -> dict[str, Any]:
-    return {k: v for k, v in sens.items() if not k.startswith("_")}
 
 
 def _metric_info(problem: Problem, setup: SearchSetup, traj: Trajectory) -> dict[str, Any]:

@@ -23,6 +23,11 @@ if TYPE_CHECKING:
     from sepcasadi.studies.worst_case import SearchSetup, WorstCaseResult
 
 
+def public_entries(sens: dict[str, Any]) -> dict[str, Any]:
+    """The entries of a sensitivity record meant for summary.json (no ``_`` keys)."""
+    return {k: v for k, v in sens.items() if not k.startswith("_")}
+
+
 def solver_info(search: SearchResult, family: EntryFamily) -> dict[str, Any]:
     best = search.best
     return {
