@@ -289,3 +289,12 @@ def test_override_of_anchored_entry_changes_only_that_strapon():
                      ["strapons.windward.aero.axial.C_A_free=0.3"])
     assert p.strapons["windward"].aero.axial.C_A_free == 0.3
     assert p.strapons["leeward"].aero.axial.C_A_free == 0.5
+
+
+def test_override_of_unknown_strapon_is_named(capsys):
+    from sepcasadi.cli import main
+
+    code = main(["simulate", str(PROBLEMS / "paper_4deg.yaml"), "--set", "strapons.ghost.mass=1"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1
+    assert "no strap-on named 'ghost'" in err[0]

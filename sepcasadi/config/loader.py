@@ -131,6 +131,9 @@ def apply_override(data: dict[str, Any], item: str, path: Path) -> None:
     except yaml.YAMLError:
         raise ProblemError(f"{path}: --set {key}: value {text!r} is not valid YAML") from None
     parts = key.split(".")
+    if parts[0] == "strapons" and len(parts) > 2 and parts[1] not in data.get("strapons", {}):
+        # A user-named entry: --set changes strap-ons, it does not invent them.
+        raise ProblemError(f"{path}: --set {key}: no strap-on named {parts[1]!r}")
     node: Any = data
     for depth, part in enumerate(parts[:-1]):
         node = _child(node, part, ".".join(parts[: depth + 1]), path, create=True)
