@@ -65,7 +65,7 @@ def heuristic_case(cf: ClearanceFunction, fraction: float = 0.25) -> HeuristicCa
 
 def heuristic_multipliers(cf: ClearanceFunction, fraction: float = 0.25,
                           strapon: str | None = None) -> np.ndarray:
-    """Multiplier values of the heuristic corner (``strapon`` kept for API symmetry).
+    """Multiplier values of the heuristic corner.
 
     With ``strapon`` given, only that strap-on's multipliers move; the others
     stay nominal.
