@@ -15,7 +15,7 @@ from sepcasadi.output import figures
 from sepcasadi.output.writer import write_trajectory_csv
 from sepcasadi.studies.heuristic import HeuristicCase, aero_multiplier_names, heuristic_case
 from sepcasadi.studies.nominal import beta_limits
-from sepcasadi.studies.sensitivity import clearance_function
+from sepcasadi.studies.sensitivity import clearance_function, window_indices
 from sepcasadi.studies.summary import beta_validity_warnings, clearance_summary
 
 ADVERSE = "25 % adverse"
@@ -34,7 +34,7 @@ class PaperStudy:
 
 def window_metric(traj: Trajectory, window: tuple[float, float]) -> dict[str, float]:
     """Each strap-on's minimum clearance over the output times inside ``window`` [m]."""
-    inside = (traj.t >= window[0] - 1e-12) & (traj.t <= window[1] + 1e-12)
+    inside = list(window_indices(traj.t, window))
     return {n: float(traj[f"clearance_{n}"][inside].min()) for n in traj.model.strapon_names}
 
 
@@ -61,8 +61,7 @@ def findings(study: PaperStudy) -> dict[str, bool]:
     strap-on CG, averaged over the analysis window (the build-up of Figs. 6, 9).
     """
     def mean_gap(traj: Trajectory, name: str) -> float:
-        t0, t1 = study.window_s
-        inside = (traj.t >= t0 - 1e-12) & (traj.t <= t1 + 1e-12)
+        inside = list(window_indices(traj.t, study.window_s))
         return float(np.mean(traj[f"gap_cg_{name}"][inside]))
 
     nom, adv = study.nominal, study.adverse
