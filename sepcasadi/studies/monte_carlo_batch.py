@@ -52,7 +52,7 @@ from sepcasadi.runtime.simulate import (
 
 #: The batch path's integrator settings (see module; measured per run).
 BATCH_SETTINGS = IntegratorSettings(rtol=1e-8, atol=1e-8)
-BACKENDS = ("auto", "compiled", "vm")
+BACKENDS = ("auto", "compiled", "vm", "rk4")  # rk4: studies.monte_carlo_fast
 #: ``auto`` compiles from this many samples on: the first compile of a model
 #: takes 1-1.5 min on this machine (then cached), which the compiled rate
 #: (~2.3x the VM's on the paper) wins back after roughly 2000-5000 samples.

@@ -26,6 +26,7 @@ from sepcasadi.problem.schema import Problem
 from sepcasadi.runtime.hazard import HazardMetric
 from sepcasadi.studies.dispersion import DispersionPlan, dispersion_plan
 from sepcasadi.studies.monte_carlo_batch import BATCH_SETTINGS, BatchRunner, batch_runner
+from sepcasadi.studies.monte_carlo_fast import FastRunner, fast_runner
 
 
 @dataclass(frozen=True)
@@ -69,12 +70,21 @@ class SampleEvaluator:
     model: Model
     plan: DispersionPlan
     problem: Problem
-    runner: BatchRunner
+    runner: BatchRunner | FastRunner
 
     def evaluate(self, index: np.ndarray, values: np.ndarray,
                  log_weight: np.ndarray | None = None) -> ChunkResult:
         """The hazard metric of the samples ``values`` (rows) numbered ``index``."""
         base = self.model.params.nominal()
+        lw = np.zeros(len(index)) if log_weight is None else log_weight
+        if isinstance(self.runner, FastRunner):  # the whole chunk in one go
+            P = np.tile(base, (len(index), 1))
+            P[:, list(self.plan.indices)] = values
+            r = self.runner.chunk(P)
+            return ChunkResult(index=np.asarray(index), values=values, clearance=r.clearance,
+                               t_clearance=r.t_clearance, t_contact=r.t_contact,
+                               collision=r.collision, parts=r.parts, failed=r.failed,
+                               log_weight=lw)
         metrics: list[HazardMetric | None] = []
         failed: list[str | None] = []
         for row in range(len(index)):
@@ -89,7 +99,6 @@ class SampleEvaluator:
         ns = len(self.model.strapon_names)
         parts = tuple(tuple("/".join(b.parts) for b in h.bodies) if h else ("",) * ns
                       for h in metrics)
-        lw = np.zeros(len(index)) if log_weight is None else log_weight
         return ChunkResult(index=np.asarray(index), values=values, parts=parts,
                            failed=tuple(failed), log_weight=lw, **_rows(metrics, ns))
 
@@ -119,5 +128,7 @@ def sample_evaluator(problem: Problem, source: str = "problem", backend: str = "
     """
     model = build_model(problem)
     plan = dispersion_plan(problem, model, source)
+    if backend == "rk4":
+        return SampleEvaluator(model, plan, problem, fast_runner(model, problem.simulation))
     return SampleEvaluator(model, plan, problem,
                            batch_runner(model, problem.simulation, backend, settings))

@@ -1,0 +1,97 @@
+"""The rk4 Monte Carlo backend against the accurate path (simulate + hazard_metric).
+
+The expected values come from the accurate path (CVODES at the problem's
+1e-10 and the golden-section/regula-falsi refinement of runtime.hazard), an
+implementation independent of the RK4 grid and the vectorised refinement.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sepcasadi.problem.loader import load_problem
+from sepcasadi.runtime.batch_rk import rk_grid
+from sepcasadi.runtime.compiler import find_compiler
+from sepcasadi.runtime.hazard import HazardEvaluator, hazard_metric
+from sepcasadi.runtime.simulate import make_integrator, simulate
+from sepcasadi.studies.monte_carlo_check import TOLERANCE_M
+from sepcasadi.studies.monte_carlo_eval import sample_evaluator
+from tests.conftest import PROBLEMS
+
+PAPER = PROBLEMS / "paper_4deg.yaml"
+N = 12
+
+
+def test_rk_grid_has_the_band_ends_and_no_step_longer_than_asked():
+    g = rk_grid(1.5, 0.01, (0.0, 0.07), 0.0005)
+    steps = np.diff(g)
+    assert g[0] == 0.0 and g[-1] == pytest.approx(1.5)
+    assert np.any(np.isclose(g, 0.07, atol=1e-15))
+    assert steps[g[:-1] < 0.07 - 1e-12].max() <= 0.0005 + 1e-15
+    assert steps.max() <= 0.01 + 1e-15 and steps.min() > 0
+
+
+@pytest.fixture(scope="module")
+def runs():
+    if find_compiler() is None:
+        pytest.skip("no C compiler")
+    problem = load_problem(PAPER)
+    ev = sample_evaluator(problem, "test", "rk4")
+    values = ev.plan.samples(problem.dispersions.seed, 0, N)
+    P = np.tile(ev.model.params.nominal(), (N, 1))
+    P[:, list(ev.plan.indices)] = values
+    sim = problem.simulation
+    integ, hz = make_integrator(ev.model, sim), HazardEvaluator.of(ev.model, sim.n_output)
+    ref = [hazard_metric(simulate(ev.model, p, sim, integ), hz) for p in P]
+    return ev, P, ev.runner.chunk(P), ref
+
+
+def _ref(ref, key):
+    return np.array([[np.nan if getattr(b, key) is None else getattr(b, key) for b in h.bodies]
+                     for h in ref])
+
+
+@pytest.mark.slow
+def test_clearance_within_tolerance_of_the_accurate_path(runs):
+    _, _, got, ref = runs
+    want = _ref(ref, "min_clearance_m")
+    clear = want > 0  # see test_deep_penetration_is_a_collision_either_way
+    assert clear.any()
+    assert np.abs(got.clearance - want)[clear].max() <= TOLERANCE_M
+
+
+@pytest.mark.slow
+def test_deep_penetration_is_a_collision_either_way(runs):
+    _, _, got, ref = runs
+    want = _ref(ref, "min_clearance_m")
+    # Deep below zero the accurate path's golden section is not unimodal-safe
+    # (measured: up to 3.4 mm apart over 60 samples); the flag is what counts.
+    deep = want <= 0
+    assert np.all(got.clearance[deep] <= 0)
+    np.testing.assert_array_equal(got.collision, np.array([[b.collision for b in h.bodies]
+                                                           for h in ref]))
+
+
+@pytest.mark.slow
+def test_event_times_and_parts_match_the_accurate_path(runs):
+    _, _, got, ref = runs
+    for key, mine in (("t_release_s", got.t_release), ("t_clear_s", got.t_clear)):
+        want = _ref(ref, key)
+        np.testing.assert_array_equal(np.isnan(mine), np.isnan(want))
+        assert np.nanmax(np.abs(mine - want)) < 1e-4, key
+    want = _ref(ref, "min_clearance_m")
+    parts = [tuple("/".join(b.parts) for b in h.bodies) for h in ref]
+    for r in range(N):
+        for j in range(want.shape[1]):
+            if want[r, j] > 0:
+                assert got.parts[r][j] == parts[r][j]
+
+
+@pytest.mark.slow
+def test_a_sample_is_the_same_in_any_chunk(runs):
+    ev, P, whole, _ = runs
+    a, b = ev.runner.chunk(P[:5]), ev.runner.chunk(P[5:])
+    np.testing.assert_array_equal(np.vstack([a.clearance, b.clearance]), whole.clearance)
+    np.testing.assert_array_equal(np.vstack([a.t_contact, b.t_contact]), whole.t_contact)
+    assert a.parts + b.parts == whole.parts
