@@ -9,22 +9,22 @@ scheme's first stage: free), cheap *light* rows ``L`` on every grid point
 and expensive *heavy* rows ``H`` (the clearances) on a subset of it; it is
 compiled to C once (cached on disk by
 :func:`~sepcasadi.runtime.compiler.cached_library`) and mapped over a
-chunk of samples. A second Function evaluates rows at any time from the
-bracketing grid samples (cubic Hermite state,
-:func:`~sepcasadi.runtime.hermite.hermite_state`), also mapped, for the
-vectorised refinement of events and minima (the study's post-processing).
+chunk of samples. For the vectorised refinement of events and minima (the
+study's post-processing), :func:`hermite_states` gives states at any times
+from the bracketing grid samples (numpy) and :func:`block_function` rows
+at ``k`` times per sample, mapped over the samples.
 
-Grid: uniform steps ``h`` except a band ``[band_lo, band_hi]`` of fine steps
-``h_band`` where a sharp transition happens (the springs' end of stroke:
-RK4's error across it falls like the step squared, not to the fourth
-power). The grid, the band and the heavy subset are inputs: what they must
-be for a given accuracy is measured by the caller, not assumed here.
+Grid: pieces of uniform steps, fine where a sharp transition happens (the
+springs' end of stroke: RK4's error across it falls like the step squared,
+not to the fourth power). The grid and the heavy subset are inputs: what
+they must be for a given accuracy is measured by the caller, not assumed
+here.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
@@ -35,19 +35,17 @@ from sepcasadi.runtime.compiler import FAST_OPT, LARGE_OPT, cached_library
 from sepcasadi.runtime.hermite import hermite_state
 
 TRAJ_NAME = "sepcasadi_rk_traj"
-BETWEEN_NAME = "sepcasadi_rk_between"
 
 
-def rk_grid(t_final: float, h: float, band: tuple[float, float] = (0.0, 0.0),
-            h_band: float | None = None) -> np.ndarray:
-    """Grid ``0 .. t_final``: steps about ``h`` outside ``band``, about ``h_band`` inside.
+def rk_grid(t_final: float, h: float, pieces: Sequence[tuple[float, float]] = ()) -> np.ndarray:
+    """Grid ``0 .. t_final``: steps about ``h_k`` up to ``t_k`` for each ``(t_k, h_k)`` of
+    ``pieces`` (increasing ``t_k``), then about ``h``.
 
-    Each piece is divided into equal steps no longer than asked; the band's
-    ends are grid points.
+    Each piece is divided into equal steps no longer than asked; its end is
+    a grid point.
     """
-    lo, hi = (min(max(v, 0.0), t_final) for v in band)
-    knots = [0.0, lo, hi, t_final]
-    steps = [h, h_band or h, h]
+    knots = [0.0] + [min(max(t, 0.0), t_final) for t, _ in pieces] + [t_final]
+    steps = [dt for _, dt in pieces] + [h]
     pts = [np.zeros(1)]
     for a, b, dt in zip(knots[:-1], knots[1:], steps, strict=True):
         if b > a:
@@ -103,21 +101,29 @@ def trajectory_function(model: Model, grid: np.ndarray, light: Sequence[int],
     return ca.Function(TRAJ_NAME, [p], [X, F, L, H], ["p"], ["X", "F", "L", "H"])
 
 
-def between_function(model: Model, rows: Sequence[int]) -> ca.Function:
-    """``(t, [ta, tb], xa, xb, fa, fb, p) -> outputs[rows]`` at the Hermite state at ``t``."""
+def block_function(model: Model, rows: Sequence[int], k: int, name: str) -> ca.Function:
+    """``(t (1, k), x (nx, k), p) -> outputs[rows] (len(rows), k)``: one sample, k times.
+
+    Mapped over the samples of a chunk, the parameter vector is sent once per
+    sample, not once per time.
+    """
     t, x, p = _syms(model)
-    nx = x.numel()
-    tab = ca.SX.sym("tab", 2)
-    xa, xb, fa, fb = (ca.SX.sym(k, nx) for k in ("xa", "xb", "fa", "fb"))
-    xt = hermite_state(t, tab[0], tab[1], xa, xb, fa, fb)
-    y = model.outputs(t, xt, p)[list(rows)]
-    return ca.Function(BETWEEN_NAME, [t, tab, xa, xb, fa, fb, p], [y])
+    inner = ca.Function(f"{name}_at", [t, x, p], [model.outputs(t, x, p)[list(rows)]])
+    T, X, P = ca.MX.sym("t", 1, k), ca.MX.sym("x", x.numel(), k), ca.MX.sym("p", p.numel())
+    return ca.Function(name, [T, X, P], [inner.map(k)(T, X, P)])
 
 
-def _source(fun: ca.Function) -> str:
-    gen = ca.CodeGenerator(f"{fun.name()}.c")
-    gen.add(fun)
-    return gen.dump()
+def hermite_states(grid: np.ndarray, X: np.ndarray, F: np.ndarray, s: np.ndarray,
+                   t: np.ndarray) -> np.ndarray:
+    """States of samples ``s`` at times ``t`` ((q,) each) from ``X, F`` (m, len(grid), nx).
+
+    Cubic Hermite between the bracketing grid samples
+    (:func:`~sepcasadi.runtime.hermite.hermite_state`), vectorised -> (q, nx).
+    """
+    t = np.clip(t, grid[0], grid[-1])
+    j = np.clip(np.searchsorted(grid, t, side="right") - 1, 0, len(grid) - 2)
+    ta, tb = grid[j][:, None], grid[j + 1][:, None]
+    return hermite_state(t[:, None], ta, tb, X[s, j], X[s, j + 1], F[s, j], F[s, j + 1])
 
 
 def compiled(fun: ca.Function, stem: str, large: bool = False) -> ca.Function:
@@ -128,14 +134,50 @@ def compiled(fun: ca.Function, stem: str, large: bool = False) -> ca.Function:
     CompileError
         No compiler, or compiling failed.
     """
+    return compiled_many([fun], stem, large)[fun.name()]
+
+
+def compiled_many(funs: Sequence[ca.Function], stem: str,
+                  large: bool = False) -> dict[str, ca.Function]:
+    """Several Functions (distinct names) in one compiled library, by name.
+
+    Raises
+    ------
+    CompileError
+        No compiler, or compiling failed.
+    """
+    gen = ca.CodeGenerator(f"{stem}.c")
+    for fun in funs:
+        gen.add(fun)
     lib, _ = cached_library(require_compiler(), stem,
-                            {f"{stem}.c": (_source(fun), LARGE_OPT if large else FAST_OPT)})
-    return ca.external(fun.name(), str(lib))
+                            {f"{stem}.c": (gen.dump(), LARGE_OPT if large else FAST_OPT)})
+    return {f.name(): ca.external(f.name(), str(lib)) for f in funs}
+
+
+def call_columns(fun: ca.Function, args: Sequence[np.ndarray]) -> list[np.ndarray]:
+    """Evaluate ``fun`` on numpy arrays without conversion (``Function.buffer``).
+
+    Each argument and result is given transposed: row j of the array is
+    column j of the CasADi matrix (C order of a (cols, rows) array is the
+    column-major order of (rows, cols)); dense inputs and outputs only.
+    Converting through DM cost ~50 ns a number, more than the evaluation.
+    """
+    buf, run = fun.buffer()
+    ins = [np.ascontiguousarray(a, dtype=float) for a in args]
+    for i, a in enumerate(ins):
+        if a.size != fun.nnz_in(i):
+            raise ValueError(f"{fun.name()}: input {i} has {a.size} numbers, not {fun.nnz_in(i)}")
+        buf.set_arg(i, memoryview(a))
+    outs = [np.empty((fun.size2_out(i), fun.size1_out(i))) for i in range(fun.n_out())]
+    for i, o in enumerate(outs):
+        buf.set_res(i, memoryview(o))
+    run()
+    return outs
 
 
 @dataclass(frozen=True)
 class RKBatch:
-    """The compiled trajectory and between-samples Functions of one model and grid."""
+    """The compiled trajectory Function of one model and grid (see module)."""
 
     grid: np.ndarray
     heavy_at: np.ndarray  # grid indices of the heavy rows
@@ -143,23 +185,29 @@ class RKBatch:
     light: tuple[int, ...]
     heavy: tuple[int, ...]
     trajectory: ca.Function
-    between_light: ca.Function
-    between_heavy: ca.Function
+    parallel: int = 1  # threads of the map over samples (CasADi "thread" map)
+    _maps: dict[int, ca.Function] = field(default_factory=dict, repr=False, compare=False)
+
+    def mapped(self, m: int) -> ca.Function:
+        """The trajectory Function mapped over ``m`` samples (built once per size: ~0.3 s)."""
+        if m not in self._maps:
+            self._maps[m] = (self.trajectory.map(m, "thread", self.parallel) if self.parallel > 1
+                             else self.trajectory.map(m))
+        return self._maps[m]
 
     def run(self, P: np.ndarray) -> tuple[np.ndarray, ...]:
         """Samples ``P`` (m, n_p) -> X, F (m, len(keep), nx), L (m, nl, n), H (m, nh, n_heavy)."""
         m, n, k = len(P), len(self.grid), len(self.keep)
-        out = self.trajectory.map(m).call([ca.DM(np.ascontiguousarray(P.T))])
-        X, F, L, H = (o.full() for o in out)
-        nx = X.shape[0]
-        return (X.reshape(nx, m, k).transpose(1, 2, 0), F.reshape(nx, m, k).transpose(1, 2, 0),
-                L.reshape(len(self.light), m, n).transpose(1, 0, 2),
-                H.reshape(len(self.heavy), m, len(self.heavy_at)).transpose(1, 0, 2))
+        X, F, L, H = call_columns(self.mapped(m), [P])
+        nx = X.shape[1]
+        return (X.reshape(m, k, nx), F.reshape(m, k, nx),
+                L.reshape(m, n, len(self.light)).transpose(0, 2, 1),
+                H.reshape(m, len(self.heavy_at), len(self.heavy)).transpose(0, 2, 1))
 
 
 def rk_batch(model: Model, grid: np.ndarray, light: Sequence[int], heavy: Sequence[int],
-             heavy_at: Sequence[int], keep: Sequence[int]) -> RKBatch:
-    """Build and compile (cached) the Functions of :class:`RKBatch`.
+             heavy_at: Sequence[int], keep: Sequence[int], parallel: int = 1) -> RKBatch:
+    """Build and compile (cached) the trajectory Function of :class:`RKBatch`.
 
     Raises
     ------
@@ -168,7 +216,5 @@ def rk_batch(model: Model, grid: np.ndarray, light: Sequence[int], heavy: Sequen
     """
     traj = trajectory_function(model, grid, light, heavy, heavy_at, keep)
     return RKBatch(np.asarray(grid, dtype=float), np.asarray(heavy_at, dtype=int),
-                   np.asarray(keep, dtype=int),
-                   tuple(light), tuple(heavy), compiled(traj, "rk_traj", large=True),
-                   compiled(between_function(model, light), "rk_between_light"),
-                   compiled(between_function(model, heavy), "rk_between_heavy", large=True))
+                   np.asarray(keep, dtype=int), tuple(light), tuple(heavy),
+                   compiled(traj, "rk_traj", large=True), parallel)

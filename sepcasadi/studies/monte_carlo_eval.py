@@ -71,27 +71,45 @@ class SampleEvaluator:
     plan: DispersionPlan
     problem: Problem
     runner: BatchRunner | FastRunner
+    fallback: BatchRunner | None = None  # rk4: for the samples it cannot take (FastRunner.redo)
 
     def evaluate(self, index: np.ndarray, values: np.ndarray,
                  log_weight: np.ndarray | None = None) -> ChunkResult:
         """The hazard metric of the samples ``values`` (rows) numbered ``index``."""
-        base = self.model.params.nominal()
         lw = np.zeros(len(index)) if log_weight is None else log_weight
-        if isinstance(self.runner, FastRunner):  # the whole chunk in one go
-            P = np.tile(base, (len(index), 1))
-            P[:, list(self.plan.indices)] = values
-            r = self.runner.chunk(P)
-            return ChunkResult(index=np.asarray(index), values=values, clearance=r.clearance,
-                               t_clearance=r.t_clearance, t_contact=r.t_contact,
-                               collision=r.collision, parts=r.parts, failed=r.failed,
-                               log_weight=lw)
+        if not isinstance(self.runner, FastRunner):
+            return self._one_by_one(self.runner, np.asarray(index), values, lw)
+        base = self.model.params.nominal()
+        P = np.tile(base, (len(index), 1))
+        P[:, list(self.plan.indices)] = values
+        r = self.runner.chunk(P)  # the whole chunk in one go
+        out = ChunkResult(index=np.asarray(index), values=values, clearance=r.clearance,
+                          t_clearance=r.t_clearance, t_contact=r.t_contact,
+                          collision=r.collision, parts=r.parts, failed=r.failed, log_weight=lw)
+        redo = np.flatnonzero(self.runner.redo(r))
+        if not redo.size or self.fallback is None:
+            return out
+        slow = self._one_by_one(self.fallback, out.index[redo], values[redo], lw[redo])
+        arrays = {k: getattr(out, k).copy() for k in ("clearance", "t_clearance", "t_contact",
+                                                     "collision")}
+        parts, failed = list(out.parts), list(out.failed)
+        for j, row in enumerate(redo):
+            for k, v in arrays.items():
+                v[row] = getattr(slow, k)[j]
+            parts[row], failed[row] = slow.parts[j], slow.failed[j]
+        return ChunkResult(index=out.index, values=values, parts=tuple(parts),
+                           failed=tuple(failed), log_weight=lw, **arrays)
+
+    def _one_by_one(self, runner: BatchRunner, index: np.ndarray, values: np.ndarray,
+                    lw: np.ndarray) -> ChunkResult:
+        base = self.model.params.nominal()
         metrics: list[HazardMetric | None] = []
         failed: list[str | None] = []
         for row in range(len(index)):
             p = base.copy()
             p[list(self.plan.indices)] = values[row]
             try:
-                metrics.append(self.runner.metric(p))
+                metrics.append(runner.metric(p))
                 failed.append(None)
             except IntegrationError as exc:
                 metrics.append(None)
@@ -99,7 +117,7 @@ class SampleEvaluator:
         ns = len(self.model.strapon_names)
         parts = tuple(tuple("/".join(b.parts) for b in h.bodies) if h else ("",) * ns
                       for h in metrics)
-        return ChunkResult(index=np.asarray(index), values=values, parts=parts,
+        return ChunkResult(index=index, values=values, parts=parts,
                            failed=tuple(failed), log_weight=lw, **_rows(metrics, ns))
 
     def run_chunk(self, seed: int, start: int, stop: int,
@@ -129,6 +147,7 @@ def sample_evaluator(problem: Problem, source: str = "problem", backend: str = "
     model = build_model(problem)
     plan = dispersion_plan(problem, model, source)
     if backend == "rk4":
-        return SampleEvaluator(model, plan, problem, fast_runner(model, problem.simulation))
+        return SampleEvaluator(model, plan, problem, fast_runner(model, problem.simulation),
+                               batch_runner(model, problem.simulation, "auto", settings))
     return SampleEvaluator(model, plan, problem,
                            batch_runner(model, problem.simulation, backend, settings))

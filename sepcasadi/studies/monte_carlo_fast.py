@@ -26,7 +26,7 @@ are not finite is reported failed.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
@@ -36,26 +36,40 @@ from sepcasadi.errors import CompileError, IntegrationError
 from sepcasadi.model.clearance import FEATURES, N_FEATURES
 from sepcasadi.model.model import Model
 from sepcasadi.problem.schema import Simulation
-from sepcasadi.runtime.batch_rk import RKBatch, rk_batch, rk_grid
+from sepcasadi.runtime.batch_rk import (
+    RKBatch,
+    block_function,
+    call_columns,
+    compiled_many,
+    hermite_states,
+    rk_batch,
+    rk_grid,
+)
 from sepcasadi.runtime.hazard import HazardEvaluator
 
 N_SUB = 9  # samples of the clearance over the minimum's bracket, per round
 N_ROUNDS = 3  # rounds, each over the two sub-intervals around the last round's best
-N_ROOT = 8  # Illinois iterations of an event time (from a one-interval bracket)
+K_ROOT = 8  # samples inside an event's bracket, per round
+R_ROOT = 2  # rounds, then the chord
 
 
 @dataclass(frozen=True)
 class FastGrid:
-    """RK4 grid: steps ``h`` [s], ``h_band`` in ``band`` [s]; clearances every ``h_heavy``."""
+    """RK4 grid: ``pieces`` ``(t_k [s], h_k [s])`` then steps ``h`` [s]
+    (:func:`~sepcasadi.runtime.batch_rk.rk_grid`); clearances every ``h_heavy``.
+
+    ``release_window``: the springs' end of stroke must fall in it (the fine
+    pieces); a sample released outside is re-run on the CVODES batch path.
+    """
 
     h: float = 0.01
-    band: tuple[float, float] = (0.0, 0.07)
-    h_band: float = 0.0005
+    pieces: tuple[tuple[float, float], ...] = ((0.07, 0.0005),)
     h_heavy: float = 0.01
+    release_window: tuple[float, float] = (0.0, 0.058)
 
     def times(self, t_final: float) -> tuple[np.ndarray, np.ndarray]:
         """(grid, indices of the heavy rows: every ``h_heavy`` and the last point)."""
-        g = rk_grid(t_final, self.h, self.band, self.h_band)
+        g = rk_grid(t_final, self.h, self.pieces)
         marks = np.arange(0.0, t_final + 1e-12, self.h_heavy)
         at = np.unique(np.r_[np.searchsorted(g, marks - 1e-12), len(g) - 1])
         return g, at[at < len(g)]
@@ -82,42 +96,44 @@ class ChunkMetric:
 class _Chunk:
     """States of one chunk on the grid, and rows between its samples (vectorised)."""
 
-    def __init__(self, batch: RKBatch, P: np.ndarray) -> None:
+    def __init__(self, batch: RKBatch, P: np.ndarray,
+                 maps: dict[tuple[int, int], ca.Function]) -> None:
         self.b, self.P = batch, P
         self.X, self.F, self.L, self.H = batch.run(P)
         self.t = batch.grid[batch.keep]
-        self._maps: dict[tuple[int, int], ca.Function] = {}
+        self._maps = maps  # the runner's mapped block Functions, by (id, size)
 
-    def rows(self, fun: ca.Function, s: np.ndarray, t: np.ndarray) -> np.ndarray:
-        """Rows of ``fun`` at times ``t`` of samples ``s`` (both (q,)) -> (q, rows)."""
-        if not len(s):
-            return np.zeros((0, fun.size1_out(0)))
-        t = np.clip(t, self.t[0], self.t[-1])
-        j = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, len(self.t) - 2)
-        args = [t[None, :], np.vstack([self.t[j], self.t[j + 1]]), self.X[s, j].T,
-                self.X[s, j + 1].T, self.F[s, j].T, self.F[s, j + 1].T, self.P[s].T]
-        key = (id(fun), len(s))
+    def rows(self, blocks: dict[int, ca.Function], s: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Rows of ``blocks[k]`` at times ``t`` (q, k) of samples ``s`` (q,) -> (q, rows, k)."""
+        q, k = t.shape
+        fun = blocks[k]
+        if not q:
+            return np.zeros((0, fun.size1_out(0), k))
+        size = max(8, 1 << (q - 1).bit_length())  # a few map sizes, built once (~ms each)
+        key = (id(fun), size)
         if key not in self._maps:
-            self._maps[key] = fun.map(len(s))
-        return self._maps[key].call([ca.DM(np.ascontiguousarray(a)) for a in args])[0].full().T
+            self._maps[key] = fun.map(size)
+        pad = np.r_[np.arange(q), np.full(size - q, q - 1)]
+        s, t = s[pad], t[pad]
+        x = hermite_states(self.t, self.X, self.F, np.repeat(s, k), t.ravel())
+        out = call_columns(self._maps[key], [t.ravel(), x, self.P[s]])[0]
+        return out.reshape(size, k, -1).transpose(0, 2, 1)[:q]
 
-    def root(self, fun: ca.Function, k: int, sign: float, s: np.ndarray, a: np.ndarray,
-             b: np.ndarray, va: np.ndarray, vb: np.ndarray) -> np.ndarray:
-        """Time in [a, b] where ``sign * row k`` falls to zero (va > 0 >= vb), Illinois."""
-        side = np.zeros(len(s))
-        t = b
-        for _ in range(N_ROOT):
-            t = b - vb * (b - a) / np.where(vb != va, vb - va, -1.0)
-            v = sign * self.rows(fun, s, t)[:, k]
-            down = v <= 0
-            va = np.where(down & (side < 0), 0.5 * va, va)  # same end twice: halve the other
-            vb = np.where(~down & (side > 0), 0.5 * vb, vb)
-            a, va = np.where(down, a, t), np.where(down, va, v)
-            b, vb = np.where(down, t, b), np.where(down, v, vb)
-            side = np.where(down, -1.0, 1.0)
-        return t
+    def root(self, blocks: dict[int, ca.Function], r: int, sign: float, s: np.ndarray,
+             a: np.ndarray, b: np.ndarray, va: np.ndarray, vb: np.ndarray) -> np.ndarray:
+        """Time in [a, b] where ``sign * row r`` falls to zero (va > 0 >= vb)."""
+        u = np.arange(1, K_ROOT + 1) / (K_ROOT + 1)
+        idx = np.arange(len(s))
+        for _ in range(R_ROOT):
+            tq = a[:, None] + (b - a)[:, None] * u[None, :]
+            v = sign * self.rows(blocks, s, tq)[:, r, :]
+            tt = np.hstack([a[:, None], tq, b[:, None]])
+            vv = np.hstack([va[:, None], v, vb[:, None]])
+            j = np.argmax(vv <= 0, axis=1)  # >= 1: vb <= 0 < va
+            a, va, b, vb = tt[idx, j - 1], vv[idx, j - 1], tt[idx, j], vv[idx, j]
+        return b - vb * (b - a) / np.where(vb != va, vb - va, -1.0)
 
-    def first_down(self, fun: ca.Function, k: int, sign: float, t: np.ndarray,
+    def first_down(self, blocks: dict[int, ca.Function], r: int, sign: float, t: np.ndarray,
                    v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """First time ``sign * v`` (m, len(t)) falls to zero or below, refined; found."""
         w = sign * v
@@ -127,19 +143,21 @@ class _Chunk:
         out = np.where(found, t[0], t[-1]).astype(float)
         s = np.flatnonzero(found & (j > 0))
         if s.size:
-            out[s] = self.root(fun, k, sign, s, t[j[s] - 1], t[j[s]],
+            out[s] = self.root(blocks, r, sign, s, t[j[s] - 1], t[j[s]],
                                w[s, j[s] - 1], w[s, j[s]])
         return out, found
 
 
-def _minimum(ch: _Chunk, k: int, c: np.ndarray, th: np.ndarray, t_rel: np.ndarray,
-             t_end: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(value, time, heavy rows there) of the minimum of heavy row k over [t_rel, t_end]."""
+def _minimum(ch: _Chunk, blocks: dict[int, ca.Function], c: np.ndarray, th: np.ndarray,
+             t_rel: np.ndarray, t_end: np.ndarray) -> tuple[np.ndarray, ...]:
+    """(value, time, rows there) of the minimum of row 0 of ``blocks`` over [t_rel, t_end].
+
+    ``c`` (m, len(th)): that row on the heavy grid ``th``.
+    """
     m = len(c)
     s_all = np.arange(m)
-    cand_t = [t_rel, t_end]
-    fun = ch.b.between_heavy
-    cand_rows = [ch.rows(fun, s_all, t_rel), ch.rows(fun, s_all, t_end)]
+    ends = ch.rows(blocks, s_all, np.stack([t_rel, t_end], axis=1))  # (m, rows, 2)
+    cand_t, cand_rows = [t_rel, t_end], [ends[:, :, 0], ends[:, :, 1]]
     inside = (th[None, :] > t_rel[:, None]) & (th[None, :] < t_end[:, None])
     s = np.flatnonzero(inside.any(axis=1))
     if s.size:
@@ -150,15 +168,14 @@ def _minimum(ch: _Chunk, k: int, c: np.ndarray, th: np.ndarray, t_rel: np.ndarra
         r = np.arange(len(s))
         for _ in range(N_ROUNDS):
             tq = lo[:, None] + (hi - lo)[:, None] * u[None, :]
-            rq = ch.rows(ch.b.between_heavy, np.repeat(s, N_SUB), tq.ravel()).reshape(
-                len(s), N_SUB, -1)
-            best = np.argmin(rq[:, :, k], axis=1)
-            full_t, full_r = np.full(m, np.inf), np.full((m, rq.shape[2]), np.inf)
-            full_t[s], full_r[s] = tq[r, best], rq[r, best]
+            rq = ch.rows(blocks, s, tq)  # (q, rows, N_SUB)
+            best = np.argmin(rq[:, 0, :], axis=1)
+            full_t, full_r = np.full(m, np.inf), np.full((m, rq.shape[1]), np.inf)
+            full_t[s], full_r[s] = tq[r, best], rq[r, :, best]
             cand_t.append(full_t)
             cand_rows.append(full_r)
             lo, hi = tq[r, np.maximum(best - 1, 0)], tq[r, np.minimum(best + 1, N_SUB - 1)]
-    vals = np.stack([r[:, k] for r in cand_rows], axis=1)
+    vals = np.stack([x[:, 0] for x in cand_rows], axis=1)
     pick = np.argmin(vals, axis=1)
     rows = np.stack(cand_rows, axis=1)[s_all, pick]
     return vals[s_all, pick], np.stack(cand_t, axis=1)[s_all, pick], rows
@@ -179,8 +196,22 @@ class _RKSettings:
 
     def as_dict(self) -> dict:
         g = self.grid
-        return {"method": "rk4 fixed step", "h_s": g.h, "band_s": list(g.band),
-                "h_band_s": g.h_band, "h_clearance_s": g.h_heavy}
+        return {"method": "rk4 fixed step", "h_s": g.h,
+                "pieces_s": [list(p) for p in g.pieces], "h_clearance_s": g.h_heavy,
+                "release_window_s": list(g.release_window)}
+
+
+@dataclass(frozen=True)
+class StraponBlocks:
+    """Per strap-on: positions of its light rows, heavy grid rows, and row Functions by k."""
+
+    stroke: int | None  # in the light rows (None: no springs)
+    margin: int
+    clearance: int  # in the heavy rows
+    pairs: tuple[int, ...]  # in the heavy rows
+    light: dict[int, ca.Function]  # all light rows
+    core: dict[int, ca.Function]  # (clearance to the core, parts code)
+    pair: tuple[dict[int, ca.Function], ...]  # one clearance to another strap-on each
 
 
 @dataclass(frozen=True)
@@ -189,51 +220,56 @@ class FastRunner:
 
     model: Model
     batch: RKBatch
-    layout: tuple[dict, ...]  # per strap-on: light s, m; heavy c, parts, pairs (list)
+    strapons: tuple[StraponBlocks, ...]
     grid_spec: FastGrid
     backend: str = "rk4"
+    _maps: dict[tuple[int, int], ca.Function] = field(default_factory=dict, repr=False,
+                                                      compare=False)
 
     @property
     def settings(self) -> _RKSettings:
         """What summary.json records of the integration (``integrator``)."""
         return _RKSettings(self.grid_spec)
 
+    def _strapon(self, ch: _Chunk, sb: StraponBlocks) -> dict[str, np.ndarray]:
+        m = len(ch.P)
+        tg, th = self.batch.grid, self.batch.grid[self.batch.heavy_at]
+        if sb.stroke is None:
+            t_rel = np.zeros(m)
+        else:
+            t_rel, _ = ch.first_down(sb.light, sb.stroke, 1.0, tg, ch.L[:, sb.stroke])
+        t_clr, cleared = ch.first_down(sb.light, sb.margin, -1.0, tg, ch.L[:, sb.margin])
+        t_end = np.maximum(t_rel, t_clr)
+        c = ch.H[:, sb.clearance]
+        val, t_min, rows = _minimum(ch, sb.core, c, th, t_rel, t_end)
+        hits = [ch.first_down(sb.core, 0, 1.0, th, c)]
+        hits += [ch.first_down(f, 0, 1.0, th, ch.H[:, k]) for k, f in zip(sb.pairs, sb.pair,
+                                                                          strict=True)]
+        t_hit = np.min([np.where(f, t, np.inf) for t, f in hits], axis=0)
+        t_hit = np.where((val <= 0) & ~np.isfinite(t_hit), t_min, t_hit)  # a dip between samples
+        return {"clearance": val, "t_clearance": t_min, "t_release": t_rel,
+                "t_clear": np.where(cleared, t_clr, np.nan),
+                "t_contact": np.where(np.isfinite(t_hit), t_hit, np.nan),
+                "collision": np.isfinite(t_hit), "code": np.round(rows[:, 1]).astype(int)}
+
     def chunk(self, P: np.ndarray) -> ChunkMetric:
         """The hazard metric of each row of ``P`` (module)."""
-        ch = _Chunk(self.batch, P)
-        m, ns = len(P), len(self.layout)
+        ch = _Chunk(self.batch, P, self._maps)
+        per = [self._strapon(ch, sb) for sb in self.strapons]
         ok = np.isfinite(ch.X).all(axis=(1, 2)) & np.isfinite(ch.H).all(axis=(1, 2))
-        tg, th = self.batch.grid, self.batch.grid[self.batch.heavy_at]
-        lt, ht = self.batch.between_light, self.batch.between_heavy
-        out = {k: np.full((m, ns), np.nan) for k in
-               ("clearance", "t_clearance", "t_release", "t_clear", "t_contact")}
-        out["collision"] = np.zeros((m, ns), dtype=bool)
-        codes = np.zeros((m, ns), dtype=int)
-        for i, lay in enumerate(self.layout):
-            if lay["s"] is None:
-                t_rel = np.zeros(m)
-            else:
-                t_rel, _ = ch.first_down(lt, lay["s"], 1.0, tg, ch.L[:, lay["s"]])
-            t_clr, cleared = ch.first_down(lt, lay["m"], -1.0, tg, ch.L[:, lay["m"]])
-            t_end = np.maximum(t_rel, t_clr)
-            c = ch.H[:, lay["c"]]
-            val, t_min, rows = _minimum(ch, lay["c"], c, th, t_rel, t_end)
-            hits = [ch.first_down(ht, lay["c"], 1.0, th, c)]
-            hits += [ch.first_down(ht, k, 1.0, th, ch.H[:, k]) for k in lay["pairs"]]
-            t_hit = np.min([np.where(f, t, np.inf) for t, f in hits], axis=0)
-            dip = (val <= 0) & ~np.isfinite(t_hit)  # a dip below zero between heavy samples
-            t_hit = np.where(dip, t_min, t_hit)
-            out["clearance"][:, i], out["t_clearance"][:, i] = val, t_min
-            out["t_release"][:, i], out["t_clear"][:, i] = t_rel, np.where(cleared, t_clr, np.nan)
-            out["t_contact"][:, i] = np.where(np.isfinite(t_hit), t_hit, np.nan)
-            out["collision"][:, i] = np.isfinite(t_hit)
-            codes[:, i] = np.round(rows[:, lay["parts"]]).astype(int)
-        parts = tuple(tuple(self._parts(int(codes[r, i]), i) if ok[r] else ""
-                            for i in range(ns)) for r in range(m))
-        for k in out:
-            out[k][~ok] = np.nan if k != "collision" else False
+        out = {k: np.stack([d[k] for d in per], axis=1) for k in per[0] if k != "code"}
+        for k, v in out.items():
+            v[~ok] = False if k == "collision" else np.nan
+        parts = tuple(tuple(self._parts(int(d["code"][r]), i) if ok[r] else ""
+                            for i, d in enumerate(per)) for r in range(len(P)))
         failed = tuple(None if g else "RK4 integration: states not finite" for g in ok)
         return ChunkMetric(parts=parts, failed=failed, **out)
+
+    def redo(self, r: ChunkMetric) -> np.ndarray:
+        """Samples this runner cannot vouch for: failed, or released outside the window."""
+        lo, hi = self.grid_spec.release_window
+        inside = (r.t_release >= lo) & (r.t_release <= hi)
+        return ~inside.all(axis=1) | np.array([f is not None for f in r.failed], dtype=bool)
 
     def _parts(self, code: int, i: int) -> str:
         fa, fb = divmod(code, N_FEATURES)
@@ -255,8 +291,21 @@ def _pairs(model: Model, strapon: str) -> list[int]:
     return out
 
 
-def fast_runner(model: Model, sim: Simulation, grid: FastGrid = GRID) -> FastRunner:
+def _blocks(model: Model, stem: str, specs: dict[str, list[int]]) -> dict[str, dict]:
+    """Compile (one library) the block Functions of each row set, for every k used."""
+    ks = sorted({1, 2, K_ROOT, N_SUB})
+    funs = [block_function(model, rows, k, f"{name}_{k}") for name, rows in specs.items()
+            for k in ks]
+    lib = compiled_many(funs, stem, large=True)
+    return {name: {k: lib[f"{name}_{k}"] for k in ks} for name in specs}
+
+
+def fast_runner(model: Model, sim: Simulation, grid: FastGrid = GRID,
+                threads: int = 1) -> FastRunner:
     """Build and compile (cached) the ``rk4`` runner of ``model``.
+
+    ``threads``: the integration's map over a chunk's samples runs on that
+    many threads (CasADi ``thread`` map; the same numbers as serial).
 
     Raises
     ------
@@ -265,24 +314,25 @@ def fast_runner(model: Model, sim: Simulation, grid: FastGrid = GRID) -> FastRun
     """
     plain = HazardEvaluator.of(model, 2)
     rows = plain.rows.rows
-    light: list[int] = []
-    heavy: list[int] = []
-
-    def slot(lst: list[int], row: int) -> int:
-        if row not in lst:
-            lst.append(row)
-        return lst.index(row)
-
-    layout = []
-    for s, lay in zip(model.strapon_names, plain.layout, strict=True):
-        layout.append({
-            "s": None if lay["s"] is None else slot(light, rows[lay["s"]]),
-            "m": slot(light, rows[lay["m"]]), "c": slot(heavy, rows[lay["c"]]),
-            "parts": slot(heavy, rows[lay["parts"]]),
-            "pairs": [slot(heavy, r) for r in _pairs(model, s)]})
+    light = [rows[lay[k]] for lay in plain.layout for k in ("s", "m") if lay[k] is not None]
+    heavy = [rows[lay["c"]] for lay in plain.layout]
+    heavy += sorted({r for s in model.strapon_names for r in _pairs(model, s)})
+    specs: dict[str, list[int]] = {"light": light}
+    for i, lay in enumerate(plain.layout):
+        specs[f"core{i}"] = [rows[lay["c"]], rows[lay["parts"]]]
+    for r in heavy[len(plain.layout):]:
+        specs[f"pair{r}"] = [r]
     g, at = grid.times(sim.t_final)
     try:
-        batch = rk_batch(model, g, light, heavy, at, np.arange(len(g)))
+        batch = rk_batch(model, g, light, heavy, at, np.arange(len(g)), threads)
+        blocks = _blocks(model, "rk_blocks", specs)
     except CompileError as exc:
         raise IntegrationError(f"Monte Carlo, rk4 backend: {exc}") from None
-    return FastRunner(model, batch, tuple(layout), grid)
+    strapons = []
+    for i, (s, lay) in enumerate(zip(model.strapon_names, plain.layout, strict=True)):
+        pr = _pairs(model, s)
+        strapons.append(StraponBlocks(
+            None if lay["s"] is None else light.index(rows[lay["s"]]),
+            light.index(rows[lay["m"]]), i, tuple(heavy.index(r) for r in pr),
+            blocks["light"], blocks[f"core{i}"], tuple(blocks[f"pair{r}"] for r in pr)))
+    return FastRunner(model, batch, tuple(strapons), grid)

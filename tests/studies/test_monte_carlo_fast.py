@@ -7,6 +7,8 @@ implementation independent of the RK4 grid and the vectorised refinement.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -17,14 +19,16 @@ from sepcasadi.runtime.hazard import HazardEvaluator, hazard_metric
 from sepcasadi.runtime.simulate import make_integrator, simulate
 from sepcasadi.studies.monte_carlo_check import TOLERANCE_M
 from sepcasadi.studies.monte_carlo_eval import sample_evaluator
+from sepcasadi.studies.monte_carlo_fast import FastGrid, fast_runner
 from tests.conftest import PROBLEMS
 
 PAPER = PROBLEMS / "paper_4deg.yaml"
 N = 12
+AFT_EDGE = {"aft frustum", "aft rim", "base corner"}
 
 
 def test_rk_grid_has_the_band_ends_and_no_step_longer_than_asked():
-    g = rk_grid(1.5, 0.01, (0.0, 0.07), 0.0005)
+    g = rk_grid(1.5, 0.01, ((0.07, 0.0005),))
     steps = np.diff(g)
     assert g[0] == 0.0 and g[-1] == pytest.approx(1.5)
     assert np.any(np.isclose(g, 0.07, atol=1e-15))
@@ -85,7 +89,11 @@ def test_event_times_and_parts_match_the_accurate_path(runs):
     for r in range(N):
         for j in range(want.shape[1]):
             if want[r, j] > 0:
-                assert got.parts[r][j] == parts[r][j]
+                mine, theirs = got.parts[r][j].split("/"), parts[r][j].split("/")
+                assert mine[0] == theirs[0]
+                # a minimum on the core's aft edge: frustum and rim meet there, the
+                # two paths may name either (measured: 6 of 300 clear strap-ons)
+                assert mine[1] == theirs[1] or {mine[1], theirs[1]} <= AFT_EDGE
 
 
 @pytest.mark.slow
@@ -95,3 +103,22 @@ def test_a_sample_is_the_same_in_any_chunk(runs):
     np.testing.assert_array_equal(np.vstack([a.clearance, b.clearance]), whole.clearance)
     np.testing.assert_array_equal(np.vstack([a.t_contact, b.t_contact]), whole.t_contact)
     assert a.parts + b.parts == whole.parts
+
+
+@pytest.mark.slow
+def test_threads_give_the_same_numbers(runs):
+    ev, P, whole, _ = runs
+    two = fast_runner(ev.model, ev.problem.simulation, threads=2).chunk(P)
+    np.testing.assert_array_equal(two.clearance, whole.clearance)
+    np.testing.assert_array_equal(two.t_contact, whole.t_contact)
+
+
+@pytest.mark.slow
+def test_samples_outside_the_release_window_are_rerun_on_the_cvodes_path(runs):
+    ev, _, _, _ = runs
+    values = ev.plan.samples(ev.problem.dispersions.seed, 0, 3)
+    narrow = fast_runner(ev.model, ev.problem.simulation, FastGrid(release_window=(0.0, 0.0)))
+    got = replace(ev, runner=narrow).evaluate(np.arange(3), values)
+    want = replace(ev, runner=ev.fallback).evaluate(np.arange(3), values)
+    np.testing.assert_array_equal(got.clearance, want.clearance)
+    assert got.parts == want.parts
