@@ -38,6 +38,7 @@ import argparse
 import copy
 import json
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -56,7 +57,8 @@ from sepcasadi.runtime.hazard import HazardEvaluator, hazard_metric  # noqa: E40
 from sepcasadi.runtime.hazard_grid import hazard_function  # noqa: E402
 from sepcasadi.runtime.simulate import make_integrator, simulate  # noqa: E402
 from sepcasadi.studies.monte_carlo import MonteCarloOptions, run_monte_carlo  # noqa: E402
-from sepcasadi.studies.monte_carlo_eval import sample_evaluator  # noqa: E402
+from sepcasadi.studies.monte_carlo_eval import SampleEvaluator, sample_evaluator  # noqa: E402
+from sepcasadi.studies.monte_carlo_fast import RK4_CHUNK, fast_runner  # noqa: E402
 
 PROBLEM = ROOT / "problems" / "paper_4deg.yaml"
 OUT = ROOT / "benchmarks" / "results" / "monte_carlo.json"
@@ -79,12 +81,51 @@ def _params(ev, values: np.ndarray) -> np.ndarray:
     return P
 
 
-def accurate(ev, P: np.ndarray) -> np.ndarray:
+def accurate(ev, P: np.ndarray) -> list:
+    """The accurate path's hazard metric per sample (the reference)."""
     sim = ev.problem.simulation
     integ = make_integrator(ev.model, sim)
     hz = HazardEvaluator.of(ev.model, sim.n_output)
-    return np.array([[b.min_clearance_m for b in hazard_metric(
-        simulate(ev.model, p, sim, integ), hz).bodies] for p in P])
+    return [hazard_metric(simulate(ev.model, p, sim, integ), hz) for p in P]
+
+
+def _field(metrics: list, key: str) -> np.ndarray:
+    return np.array([[np.nan if getattr(b, key) is None else getattr(b, key) for b in h.bodies]
+                     for h in metrics])
+
+
+def rk4(ev, values: np.ndarray, chunk: int = RK4_CHUNK):
+    """The rk4 backend over ``values`` in chunks -> the runner's ChunkMetric pieces merged."""
+    parts = [ev.evaluate(np.arange(a, min(a + chunk, len(values))), values[a:a + chunk])
+             for a in range(0, len(values), chunk)]
+    return {k: np.concatenate([getattr(c, k) for c in parts])
+            for k in ("clearance", "t_clearance", "t_contact", "collision")}, \
+        tuple(p for c in parts for p in c.parts)
+
+
+def rk4_accuracy(ev, values: np.ndarray, ref: list) -> dict:
+    """rk4 against the accurate path, per sample and strap-on, and its event times."""
+    got, parts = rk4(ev, values)
+    P = _params(ev, values)
+    metric = ev.runner.chunk(P)
+    want = _field(ref, "min_clearance_m")
+    clear = want > 0
+    d = np.abs(got["clearance"] - want)
+    ref_parts = np.array([["/".join(b.parts) for b in h.bodies] for h in ref])
+    out = {"samples": len(values), "strapons_clear": int(clear.sum()),
+           "max_clearance_diff_m": float(d.max()),
+           "max_clearance_diff_clear_m": float(d[clear].max()) if clear.any() else None,
+           "collision_flag_mismatches": int((got["collision"] != _field(
+               ref, "collision").astype(bool)).sum()),
+           "parts_mismatches_clear": int((np.array(parts) != ref_parts)[clear].sum()),
+           "redone_on_cvodes": int(ev.runner.redo(metric).sum())}
+    for key, mine in (("t_release_s", metric.t_release), ("t_clear_s", metric.t_clear),
+                      ("t_first_contact_s", got["t_contact"]),
+                      ("t_min_clearance_s", got["t_clearance"])):
+        w = _field(ref, key)
+        out[f"max_{key}_diff"] = float(np.nanmax(np.abs(mine - w)))
+        out[f"{key}_none_mismatches"] = int((np.isnan(mine) != np.isnan(w)).sum())
+    return out
 
 
 def batch(ev, P: np.ndarray) -> np.ndarray:
@@ -117,18 +158,29 @@ def numpy_loop(ev, P: np.ndarray) -> None:
             raise RuntimeError(sol.message)
 
 
-def methods(n: int, n_ref: int) -> dict:
+def methods(n: int, n_ref: int, n_acc: int) -> dict:
     problem = load_problem(PROBLEM)
     res: dict = {}
     ev_c = sample_evaluator(problem, "bench", "compiled")
     ev_v = sample_evaluator(problem, "bench", "vm")
-    P = _params(ev_c, ev_c.plan.samples(problem.dispersions.seed, 0, n))
-    ref, w, c = _timed(lambda: accurate(ev_v, P[:n_ref]))
-    res["accurate"] = _rate(n_ref, w, c)
+    ev_r = sample_evaluator(problem, "bench", "rk4")
+    ev_r2 = SampleEvaluator(ev_r.model, ev_r.plan, problem,
+                            fast_runner(ev_r.model, problem.simulation, threads=2), ev_r.fallback)
+    values = ev_c.plan.samples(problem.dispersions.seed, 0, max(n, n_acc))
+    P = _params(ev_c, values)
+    ref_all, w, c = _timed(lambda: accurate(ev_v, P[:n_acc]))
+    res["accurate"] = _rate(n_acc, w, c)
+    ref = np.array(_field(ref_all, "min_clearance_m"))[:n_ref]
     for name, ev, k in (("vm", ev_v, n_ref), ("compiled", ev_c, n)):
         got, w, c = _timed(lambda ev=ev, k=k: batch(ev, P[:k]))
         res[name] = {**_rate(k, w, c),
                      "max_clearance_diff_m": float(np.abs(got[:n_ref] - ref).max())}
+    for name, ev in (("rk4", ev_r), ("rk4 2 threads", ev_r2)):
+        rk4(ev, values[:RK4_CHUNK])  # warm: the maps of a chunk size are built once
+        (got, _), w, c = _timed(lambda ev=ev: rk4(ev, values[:n]))
+        res[name] = {**_rate(n, w, c), "max_clearance_diff_m": float(
+            np.abs(got["clearance"][:n_ref] - ref).max())}
+    res["rk4"]["accuracy"] = rk4_accuracy(ev_r, values[:n_acc], ref_all)
     chunk = 50
     F = mapped_function(ev_c, chunk)
     m = (n // chunk) * chunk
@@ -141,11 +193,26 @@ def methods(n: int, n_ref: int) -> dict:
     return res
 
 
-def study_rate(problem, n: int, workers: int = 1, backend: str = "compiled") -> dict:
+def study_rate(problem, n: int, workers: int = 1, backend: str = "compiled",
+               keep: list | None = None) -> dict:
     opts = MonteCarloOptions(n=n, workers=workers, backend=backend, check=0, importance=0)
     r, w, c = _timed(lambda: run_monte_carlo(problem, opts))
-    return {"n": n, "workers": workers, "backend": backend, "wall_s": w,
+    if keep is not None:
+        keep.append(r)
+    return {"n": n, "workers": workers, "backend": backend, "wall_s": w, "cpu_s_main": c,
             "per_s_wall": r.trajectories_per_s, "collisions": r.stats.collisions}
+
+
+def dask_check(problem, n: int, backend: str) -> list:
+    """Local run, then a LocalCluster of 1 and 2 workers: rates and identical samples."""
+    runs: list = []
+    rows = [study_rate(problem, n, w, backend, runs) for w in (1, 1, 2)]
+    rows[0]["where"], rows[1]["where"], rows[2]["where"] = "local", "dask", "dask"
+    for row, r in zip(rows, runs, strict=True):
+        row["identical_to_local"] = bool(
+            np.array_equal(r.clearance_by_strapon, runs[0].clearance_by_strapon,
+                           equal_nan=True) and r.parts == runs[0].parts)
+    return rows
 
 
 def _azimuth_copy(cfg: dict, phi: float) -> dict:
@@ -180,24 +247,32 @@ def strapon_variant(k: int):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--scale", type=int, nargs="*", default=None)
+    ap.add_argument("--scale", type=int, nargs="*", default=None,
+                    help="n of the rk4 study runs (default 1000 10000)")
+    ap.add_argument("--scale-compiled", type=int, nargs="*", default=None,
+                    help="n of the compiled (CVODES) study runs (default 1000)")
     args = ap.parse_args()
     quick = args.quick
     scale = args.scale if args.scale is not None else ([] if quick else [1000, 10000])
-    out: dict = {"target_per_s": TARGET, "machine": "2 cores shared with other sessions"}
-    out["methods"] = methods(100 if quick else 300, 20 if quick else 50)
+    scale_c = args.scale_compiled if args.scale_compiled is not None else (
+        [] if quick else [1000])
+    out: dict = {"target_per_s": TARGET, "machine": "2 cores shared with other sessions",
+                 "load_before": os.getloadavg()}
+    out["methods"] = methods(256 if quick else 1024, 20 if quick else 50, 40 if quick else 240)
     problem = load_problem(PROBLEM)
-    out["scaling_n"] = [study_rate(problem, n) for n in scale]
+    out["scaling_n"] = ([study_rate(problem, n, backend="rk4") for n in scale]
+                        + [study_rate(problem, n) for n in scale_c])
     if not quick:
-        n_d = 1000
-        out["dask_workers"] = [study_rate(problem, n_d, 1), study_rate(problem, n_d, 2)]
+        out["dask_workers"] = dask_check(problem, 2048, "rk4")
     out["strapons"] = [{"strapons": k, **study_rate(strapon_variant(k), 30 if quick else 60,
                                                     backend="vm")} for k in (2, 4, 6)]
+    out["load_after"] = os.getloadavg()
     OUT.parent.mkdir(exist_ok=True)
     OUT.write_text(json.dumps(out, indent=1), encoding="utf-8")
     for name, r in out["methods"].items():
-        print(f"{name:12s} {r['per_s_wall']:8.1f}/s wall {r['per_s_cpu']:8.1f}/s cpu  "
+        print(f"{name:14s} {r['per_s_wall']:8.1f}/s wall {r['per_s_cpu']:8.1f}/s cpu  "
               f"{r.get('max_clearance_diff_m', '')} {r.get('note', '')}")
+    print("rk4 accuracy", out["methods"]["rk4"]["accuracy"])
     for key in ("scaling_n", "dask_workers", "strapons"):
         for r in out.get(key, []):
             print(key, r)

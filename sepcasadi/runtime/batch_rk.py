@@ -217,4 +217,4 @@ def rk_batch(model: Model, grid: np.ndarray, light: Sequence[int], heavy: Sequen
     traj = trajectory_function(model, grid, light, heavy, heavy_at, keep)
     return RKBatch(np.asarray(grid, dtype=float), np.asarray(heavy_at, dtype=int),
                    np.asarray(keep, dtype=int), tuple(light), tuple(heavy),
-                   compiled(traj, "rk_traj", large=True), parallel)
+                   compiled(traj, "rk_traj"), parallel)

@@ -36,6 +36,7 @@ from sepcasadi.studies.monte_carlo_batch import resolve_backend
 from sepcasadi.studies.monte_carlo_check import AccuracyCheck, accuracy_check
 from sepcasadi.studies.monte_carlo_dask import run_on_dask
 from sepcasadi.studies.monte_carlo_eval import ChunkResult, SampleEvaluator, sample_evaluator
+from sepcasadi.studies.monte_carlo_fast import RK4_CHUNK
 from sepcasadi.studies.monte_carlo_rare import (
     ImportanceEstimate,
     design_point,
@@ -48,9 +49,9 @@ from sepcasadi.studies.monte_carlo_stats import MonteCarloStats, monte_carlo_sta
 class MonteCarloOptions:
     """Run settings; None takes the problem's ``dispersions`` values.
 
-    ``backend``: ``auto`` (compiled for long runs, see
-    :func:`~sepcasadi.studies.monte_carlo_batch.resolve_backend`) | ``compiled`` |
-    ``vm``; ``check``: samples re-run
+    ``backend``: ``auto`` (rk4 for long runs, see
+    :func:`~sepcasadi.studies.monte_carlo_batch.resolve_backend`) | ``rk4``
+    (:mod:`~sepcasadi.studies.monte_carlo_fast`) | ``compiled`` | ``vm``; ``check``: samples re-run
     accurately; ``importance``: importance samples (None: as many as ``n``
     when no plain sample fails, else none; 0: never).
     """
@@ -59,7 +60,7 @@ class MonteCarloOptions:
     seed: int | None = None
     workers: int = 1
     scheduler: str | None = None
-    chunk: int = 50
+    chunk: int | None = None  # None: 50, or 256 for the rk4 backend (a chunk is one call)
     backend: str = "auto"
     check: int = 20
     importance: int | None = None
@@ -147,7 +148,8 @@ def _run_local(evaluator: SampleEvaluator, seed: int, pieces: list[tuple[int, in
 def _run(problem: Problem, evaluator: SampleEvaluator, opts: MonteCarloOptions, source: str,
          seed: int, n: int, progress: Progress, shift: np.ndarray | None = None
          ) -> tuple[list[ChunkResult], bool]:
-    pieces = chunks(n, opts.chunk)
+    size = opts.chunk or (RK4_CHUNK if evaluator.runner.backend == "rk4" else 50)
+    pieces = chunks(n, size)
     if opts.workers > 1 or opts.scheduler is not None:
         return run_on_dask(problem, source, seed, pieces, opts.workers, opts.scheduler,
                            progress, evaluator.runner.backend, shift)

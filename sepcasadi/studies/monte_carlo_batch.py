@@ -53,9 +53,10 @@ from sepcasadi.runtime.simulate import (
 #: The batch path's integrator settings (see module; measured per run).
 BATCH_SETTINGS = IntegratorSettings(rtol=1e-8, atol=1e-8)
 BACKENDS = ("auto", "compiled", "vm", "rk4")  # rk4: studies.monte_carlo_fast
-#: ``auto`` compiles from this many samples on: the first compile of a model
-#: takes 1-1.5 min on this machine (then cached), which the compiled rate
-#: (~2.3x the VM's on the paper) wins back after roughly 2000-5000 samples.
+#: ``auto`` compiles from this many samples on: the first compile of the rk4
+#: backend takes ~20 s, of its CVODES fallback 1-1.5 min (then cached); the
+#: rk4 rate (~5-10x the compiled CVODES batch's, benchmarks/README.md) wins
+#: that back after a few thousand samples.
 AUTO_COMPILE_N = 2000
 
 
@@ -161,13 +162,13 @@ class BatchRunner:
 
 
 def resolve_backend(backend: str, n: int | None = None) -> str:
-    """``auto`` -> ``compiled`` if a compiler is found and ``n`` (None: any) is at
-    least :data:`AUTO_COMPILE_N`, else ``vm``."""
+    """``auto`` -> ``rk4`` (:mod:`~sepcasadi.studies.monte_carlo_fast`) if a compiler
+    is found and ``n`` (None: any) is at least :data:`AUTO_COMPILE_N`, else ``vm``."""
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {BACKENDS}, not {backend!r}")
     if backend == "auto":
         big = n is None or n >= AUTO_COMPILE_N
-        return "compiled" if big and find_compiler() is not None else "vm"
+        return "rk4" if big and find_compiler() is not None else "vm"
     return backend
 
 
@@ -185,6 +186,7 @@ def batch_runner(model: Model, sim: Simulation, backend: str = "auto",
     plain = HazardEvaluator.of(model, n)
     rows = metric_rows(model, plain.rows.rows)
     chosen = resolve_backend(backend)
+    chosen = "compiled" if chosen == "rk4" else chosen  # this runner's own compiled path
     if chosen == "vm":
         integ = make_integrator(model, sim.model_copy(update={"compiled": False}), grid, settings)
         fast_vm = FastRows(plain.rows.rows, plain.rows.function, model.f)

@@ -148,6 +148,6 @@ def sample_evaluator(problem: Problem, source: str = "problem", backend: str = "
     plan = dispersion_plan(problem, model, source)
     if backend == "rk4":
         return SampleEvaluator(model, plan, problem, fast_runner(model, problem.simulation),
-                               batch_runner(model, problem.simulation, "auto", settings))
+                               batch_runner(model, problem.simulation, "compiled", settings))
     return SampleEvaluator(model, plan, problem,
                            batch_runner(model, problem.simulation, backend, settings))

@@ -51,6 +51,7 @@ N_SUB = 9  # samples of the clearance over the minimum's bracket, per round
 N_ROUNDS = 3  # rounds, each over the two sub-intervals around the last round's best
 K_ROOT = 8  # samples inside an event's bracket, per round
 R_ROOT = 2  # rounds, then the chord
+RK4_CHUNK = 256  # samples per call in the study (rate flat from ~64 on; memory ~25 MB)
 
 
 @dataclass(frozen=True)
