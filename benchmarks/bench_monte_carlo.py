@@ -3,9 +3,9 @@
 How to run (from the repository root; the first run compiles the paper
 model's C, about 1.5 min, cached by ``sepcasadi.runtime.compiler``)::
 
-    python benchmarks/bench_monte_carlo.py           # ~10 min; writes results/monte_carlo.json
+    python benchmarks/bench_monte_carlo.py           # ~8 min; writes results/monte_carlo.json
     python benchmarks/bench_monte_carlo.py --quick   # ~1 min: fewer samples, no n scaling, no Dask
-    python benchmarks/bench_monte_carlo.py --scale 1000 10000 100000   # the n scaling
+    python benchmarks/bench_monte_carlo.py --scale 1000 10000 100000 --scale-compiled 1000 10000
 
 What it measures, all in one run on ``problems/paper_4deg.yaml`` with its
 ``dispersions`` (the same samples for every method):
@@ -16,7 +16,10 @@ What it measures, all in one run on ``problems/paper_4deg.yaml`` with its
      output on the VM) + ``hazard_metric``: the reference;
    - ``vm``: the study's batch runner on CasADi's VM (only the metric's
      rows, rtol 1e-8);
-   - ``compiled``: the batch runner on compiled C (the study's default);
+   - ``compiled``: the CVODES batch runner on compiled C (one sample at a time);
+   - ``rk4``: the study's default for long runs (``studies.monte_carlo_fast``):
+     a chunk of 256 samples per compiled call, fixed-step RK4, vectorised
+     refinement; ``rk4 2 threads``: its map on CasADi's thread map;
    - ``mapped``: one CasADi Function per chunk, ``F.map(m)`` over samples,
      integrator + compiled rows + the grid hazard Function: no Python per
      sample, but the grid form of the metric (no refinement between output
@@ -25,9 +28,15 @@ What it measures, all in one run on ``problems/paper_4deg.yaml`` with its
      right-hand side (``benchmarks/numpy_model.py``), the integration only (no
      clearance exists in numpy): a lower bound on that loop's cost;
 2. accuracy of each fast method: the largest difference of a sample's
-   minimum clearance (per strap-on) from ``accurate``;
-3. scaling: ``run_monte_carlo`` with the compiled backend for each n of
-   ``--scale`` (time linear in n?); Dask workers 1 and 2 (LocalCluster);
+   minimum clearance (per strap-on) from ``accurate``; for ``rk4`` over 240
+   samples also the event times, collision flags and parts, against the
+   accurate path and against it on the accuracy check's 5x finer output grid
+   (``studies.monte_carlo_check``: the 5 ms grid misplaces one deep-penetration
+   minimum by 3.4 mm);
+3. scaling: ``run_monte_carlo`` with the rk4 backend for each n of
+   ``--scale`` and the compiled one for ``--scale-compiled`` (time linear in
+   n?); rk4 run locally, then on a Dask LocalCluster of 1 and 2 workers, with
+   whether the per-sample results are identical to the local run;
    strap-on counts 2, 4, 6 (the paper's windward/leeward pair plus copies at
    other azimuths, VM batch runner: no compile per variant).
 """
@@ -57,6 +66,7 @@ from sepcasadi.runtime.hazard import HazardEvaluator, hazard_metric  # noqa: E40
 from sepcasadi.runtime.hazard_grid import hazard_function  # noqa: E402
 from sepcasadi.runtime.simulate import make_integrator, simulate  # noqa: E402
 from sepcasadi.studies.monte_carlo import MonteCarloOptions, run_monte_carlo  # noqa: E402
+from sepcasadi.studies.monte_carlo_check import reference_simulation  # noqa: E402
 from sepcasadi.studies.monte_carlo_eval import SampleEvaluator, sample_evaluator  # noqa: E402
 from sepcasadi.studies.monte_carlo_fast import RK4_CHUNK, fast_runner  # noqa: E402
 
@@ -81,9 +91,10 @@ def _params(ev, values: np.ndarray) -> np.ndarray:
     return P
 
 
-def accurate(ev, P: np.ndarray) -> list:
-    """The accurate path's hazard metric per sample (the reference)."""
-    sim = ev.problem.simulation
+def accurate(ev, P: np.ndarray, dense: bool = False) -> list:
+    """The accurate path's hazard metric per sample (the reference); ``dense``: on the
+    accuracy check's finer output grid (``monte_carlo_check.reference_simulation``)."""
+    sim = reference_simulation(ev.problem.simulation) if dense else ev.problem.simulation
     integ = make_integrator(ev.model, sim)
     hz = HazardEvaluator.of(ev.model, sim.n_output)
     return [hazard_metric(simulate(ev.model, p, sim, integ), hz) for p in P]
@@ -181,6 +192,10 @@ def methods(n: int, n_ref: int, n_acc: int) -> dict:
         res[name] = {**_rate(n, w, c), "max_clearance_diff_m": float(
             np.abs(got["clearance"][:n_ref] - ref).max())}
     res["rk4"]["accuracy"] = rk4_accuracy(ev_r, values[:n_acc], ref_all)
+    dense = accurate(ev_v, P[:n_acc], dense=True)
+    res["rk4"]["accuracy_dense_reference"] = rk4_accuracy(ev_r, values[:n_acc], dense)
+    d = np.abs(_field(ref_all, "min_clearance_m") - _field(dense, "min_clearance_m"))
+    res["accurate"]["max_clearance_diff_from_dense_m"] = float(d.max())
     chunk = 50
     F = mapped_function(ev_c, chunk)
     m = (n // chunk) * chunk
@@ -194,8 +209,9 @@ def methods(n: int, n_ref: int, n_acc: int) -> dict:
 
 
 def study_rate(problem, n: int, workers: int = 1, backend: str = "compiled",
-               keep: list | None = None) -> dict:
-    opts = MonteCarloOptions(n=n, workers=workers, backend=backend, check=0, importance=0)
+               keep: list | None = None, scheduler: str | None = None) -> dict:
+    opts = MonteCarloOptions(n=n, workers=workers, backend=backend, check=0, importance=0,
+                             scheduler=scheduler)
     r, w, c = _timed(lambda: run_monte_carlo(problem, opts))
     if keep is not None:
         keep.append(r)
@@ -204,10 +220,19 @@ def study_rate(problem, n: int, workers: int = 1, backend: str = "compiled",
 
 
 def dask_check(problem, n: int, backend: str) -> list:
-    """Local run, then a LocalCluster of 1 and 2 workers: rates and identical samples."""
+    """Local run; an existing 1-worker LocalCluster (``--scheduler``); ``--workers 2``
+    (the study starts its LocalCluster): rates, and identical per-sample results?"""
+    from dask.distributed import LocalCluster
+
     runs: list = []
-    rows = [study_rate(problem, n, w, backend, runs) for w in (1, 1, 2)]
-    rows[0]["where"], rows[1]["where"], rows[2]["where"] = "local", "dask", "dask"
+    rows = [study_rate(problem, n, 1, backend, runs)]
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster:
+        rows.append(study_rate(problem, n, 1, backend, runs, cluster.scheduler_address))
+    rows.append(study_rate(problem, n, 2, backend, runs))
+    for row, where in zip(rows, ("local", "dask scheduler, 1 worker", "dask --workers 2"),
+                          strict=True):
+        row["where"] = where
     for row, r in zip(rows, runs, strict=True):
         row["identical_to_local"] = bool(
             np.array_equal(r.clearance_by_strapon, runs[0].clearance_by_strapon,
@@ -251,6 +276,7 @@ def main() -> None:
                     help="n of the rk4 study runs (default 1000 10000)")
     ap.add_argument("--scale-compiled", type=int, nargs="*", default=None,
                     help="n of the compiled (CVODES) study runs (default 1000)")
+    ap.add_argument("--no-dask", action="store_true", help="skip the Dask check")
     args = ap.parse_args()
     quick = args.quick
     scale = args.scale if args.scale is not None else ([] if quick else [1000, 10000])
@@ -262,7 +288,7 @@ def main() -> None:
     problem = load_problem(PROBLEM)
     out["scaling_n"] = ([study_rate(problem, n, backend="rk4") for n in scale]
                         + [study_rate(problem, n) for n in scale_c])
-    if not quick:
+    if not (quick or args.no_dask):
         out["dask_workers"] = dask_check(problem, 2048, "rk4")
     out["strapons"] = [{"strapons": k, **study_rate(strapon_variant(k), 30 if quick else 60,
                                                     backend="vm")} for k in (2, 4, 6)]
@@ -273,6 +299,7 @@ def main() -> None:
         print(f"{name:14s} {r['per_s_wall']:8.1f}/s wall {r['per_s_cpu']:8.1f}/s cpu  "
               f"{r.get('max_clearance_diff_m', '')} {r.get('note', '')}")
     print("rk4 accuracy", out["methods"]["rk4"]["accuracy"])
+    print("rk4 accuracy, dense reference", out["methods"]["rk4"]["accuracy_dense_reference"])
     for key in ("scaling_n", "dask_workers", "strapons"):
         for r in out.get(key, []):
             print(key, r)

@@ -16,12 +16,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from sepcasadi.errors import IntegrationError
+from sepcasadi.problem.schema import Simulation
 from sepcasadi.runtime.hazard import HazardEvaluator, hazard_metric
 from sepcasadi.runtime.simulate import make_integrator, output_grid, simulate
 from sepcasadi.studies.monte_carlo_eval import ChunkResult, SampleEvaluator
 
 #: The accuracy a batch sample's clearance must keep against the accurate re-run [m].
 TOLERANCE_M = 1e-3
+#: The re-run's output grid is this many times finer than the problem's (see module).
+DENSE = 5
 
 
 @dataclass(frozen=True)
@@ -31,22 +34,36 @@ class AccuracyCheck:
     n: int
     max_clearance_diff_m: float
     max_time_diff_s: float
-    within_tolerance: bool  # max_clearance_diff_m <= TOLERANCE_M
+    within_tolerance: bool  # max_clearance_diff_m <= TOLERANCE_M and no flag differs
+    collision_flag_mismatches: int = 0
+    reference_output_interval_s: float | None = None
 
     def as_summary(self) -> dict:
         """The summary.json entry."""
         return {"samples": self.n, "max_clearance_diff_m": self.max_clearance_diff_m,
                 "max_t_min_clearance_diff_s": self.max_time_diff_s,
+                "collision_flag_mismatches": self.collision_flag_mismatches,
+                "reference_output_interval_s": self.reference_output_interval_s,
                 "tolerance_m": TOLERANCE_M, "within_tolerance": self.within_tolerance}
 
 
-def accurate_clearances(ev: SampleEvaluator, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Per sample and strap-on, (min clearance, its time) the accurate way; NaN if it fails."""
-    sim = ev.problem.simulation
+def reference_simulation(sim: Simulation) -> Simulation:
+    """The problem's settings on an output grid :data:`DENSE` times finer."""
+    return sim.model_copy(update={"n_output": (sim.n_output - 1) * DENSE + 1})
+
+
+def accurate_clearances(ev: SampleEvaluator, values: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per sample and strap-on, (min clearance, its time, collision) the accurate way.
+
+    NaN (and False) where the integration fails.
+    """
+    sim = reference_simulation(ev.problem.simulation)
     integ = make_integrator(ev.model, sim)
     hz = HazardEvaluator.of(ev.model, len(output_grid(sim)))
     ns = len(ev.model.strapon_names)
     c, t = np.full((len(values), ns), np.nan), np.full((len(values), ns), np.nan)
+    hit = np.zeros((len(values), ns), dtype=bool)
     for r, row in enumerate(values):
         p = ev.model.params.nominal()
         p[list(ev.plan.indices)] = row
@@ -56,7 +73,8 @@ def accurate_clearances(ev: SampleEvaluator, values: np.ndarray) -> tuple[np.nda
             continue
         c[r] = [b.min_clearance_m for b in h.bodies]
         t[r] = [b.t_min_clearance_s for b in h.bodies]
-    return c, t
+        hit[r] = [b.collision for b in h.bodies]
+    return c, t, hit
 
 
 def accuracy_check(ev: SampleEvaluator, chunk: ChunkResult, k: int) -> AccuracyCheck | None:
@@ -64,9 +82,12 @@ def accuracy_check(ev: SampleEvaluator, chunk: ChunkResult, k: int) -> AccuracyC
     k = min(k, len(chunk.index))
     if k < 1:
         return None
-    c, t = accurate_clearances(ev, chunk.values[:k])
+    c, t, hit = accurate_clearances(ev, chunk.values[:k])
     dc = np.abs(c - chunk.clearance[:k])
     dt = np.abs(t - chunk.t_clearance[:k])
     worst_c = float(np.nanmax(dc)) if np.isfinite(dc).any() else float("nan")
     worst_t = float(np.nanmax(dt)) if np.isfinite(dt).any() else float("nan")
-    return AccuracyCheck(k, worst_c, worst_t, bool(worst_c <= TOLERANCE_M))
+    flags = int((hit != chunk.collision[:k])[np.isfinite(c)].sum())
+    sim = reference_simulation(ev.problem.simulation)
+    return AccuracyCheck(k, worst_c, worst_t, bool(worst_c <= TOLERANCE_M and flags == 0),
+                         flags, sim.t_final / (sim.n_output - 1))

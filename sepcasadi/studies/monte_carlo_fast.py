@@ -47,10 +47,11 @@ from sepcasadi.runtime.batch_rk import (
 )
 from sepcasadi.runtime.hazard import HazardEvaluator
 
-N_SUB = 9  # samples of the clearance over the minimum's bracket, per round
+N_SUB = 17  # samples of the clearance over the minimum's bracket, per round
 N_ROUNDS = 3  # rounds, each over the two sub-intervals around the last round's best
 K_ROOT = 8  # samples inside an event's bracket, per round
 R_ROOT = 2  # rounds, then the chord
+DIP_M = 0.01  # [m] a grid minimum below this is refined for a contact (> max|c''| h^2 / 8)
 RK4_CHUNK = 256  # samples per call in the study (rate flat from ~64 on; memory ~25 MB)
 
 
@@ -149,7 +150,7 @@ class _Chunk:
         return out, found
 
 
-def _minimum(ch: _Chunk, blocks: dict[int, ca.Function], c: np.ndarray, th: np.ndarray,
+def _minimum(ch: _Chunk | _Sub, blocks: dict[int, ca.Function], c: np.ndarray, th: np.ndarray,
              t_rel: np.ndarray, t_end: np.ndarray) -> tuple[np.ndarray, ...]:
     """(value, time, rows there) of the minimum of row 0 of ``blocks`` over [t_rel, t_end].
 
@@ -180,6 +181,43 @@ def _minimum(ch: _Chunk, blocks: dict[int, ca.Function], c: np.ndarray, th: np.n
     pick = np.argmin(vals, axis=1)
     rows = np.stack(cand_rows, axis=1)[s_all, pick]
     return vals[s_all, pick], np.stack(cand_t, axis=1)[s_all, pick], rows
+
+
+def _contact(ch: _Chunk, blocks: dict[int, ca.Function], th: np.ndarray,
+             c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """First time row 0 of ``blocks`` (``c`` on the heavy grid ``th``) reaches zero; found.
+
+    A sign change on the grid is refined; without one, a grid minimum below
+    :data:`DIP_M` is refined (:func:`_minimum` over the run), and if it
+    reaches zero the contact is the zero before it: a dip between samples,
+    which a sampled history misses (measured: a 1.35 s strap-on/strap-on
+    contact the accurate path's 5 ms grid missed and a 1 ms grid found).
+    """
+    t_hit, found = ch.first_down(blocks, 0, 1.0, th, c)
+    j = np.argmin(c, axis=1)
+    s = np.flatnonzero(~found & (c[np.arange(len(c)), j] < DIP_M))
+    if s.size:
+        lo = th[np.maximum(j[s] - 1, 0)]
+        hi = th[np.minimum(j[s] + 1, len(th) - 1)]
+        sub = _Sub(ch, s)
+        val, t_min, _ = _minimum(sub, blocks, c[s], th, lo, hi)
+        dip = np.flatnonzero(val <= 0)
+        if dip.size:
+            ss = s[dip]
+            v_lo = ch.rows(blocks, ss, lo[dip][:, None])[:, 0, 0]
+            t_hit[ss] = ch.root(blocks, 0, 1.0, ss, lo[dip], t_min[dip], v_lo, val[dip])
+            found[ss] = True
+    return t_hit, found
+
+
+class _Sub:
+    """The samples ``s`` of a chunk, as a chunk (for :func:`_minimum`)."""
+
+    def __init__(self, ch: _Chunk, s: np.ndarray) -> None:
+        self.ch, self.s = ch, s
+
+    def rows(self, blocks: dict[int, ca.Function], r: np.ndarray, t: np.ndarray) -> np.ndarray:
+        return self.ch.rows(blocks, self.s[r], t)
 
 
 def _label(model: Model, feature: int, prefix: str) -> str:
@@ -243,9 +281,8 @@ class FastRunner:
         t_end = np.maximum(t_rel, t_clr)
         c = ch.H[:, sb.clearance]
         val, t_min, rows = _minimum(ch, sb.core, c, th, t_rel, t_end)
-        hits = [ch.first_down(sb.core, 0, 1.0, th, c)]
-        hits += [ch.first_down(f, 0, 1.0, th, ch.H[:, k]) for k, f in zip(sb.pairs, sb.pair,
-                                                                          strict=True)]
+        hits = [_contact(ch, sb.core, th, c)]
+        hits += [_contact(ch, f, th, ch.H[:, k]) for k, f in zip(sb.pairs, sb.pair, strict=True)]
         t_hit = np.min([np.where(f, t, np.inf) for t, f in hits], axis=0)
         t_hit = np.where((val <= 0) & ~np.isfinite(t_hit), t_min, t_hit)  # a dip between samples
         return {"clearance": val, "t_clearance": t_min, "t_release": t_rel,

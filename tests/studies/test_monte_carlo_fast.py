@@ -17,7 +17,7 @@ from sepcasadi.runtime.batch_rk import rk_grid
 from sepcasadi.runtime.compiler import find_compiler
 from sepcasadi.runtime.hazard import HazardEvaluator, hazard_metric
 from sepcasadi.runtime.simulate import make_integrator, simulate
-from sepcasadi.studies.monte_carlo_check import TOLERANCE_M
+from sepcasadi.studies.monte_carlo_check import TOLERANCE_M, reference_simulation
 from sepcasadi.studies.monte_carlo_eval import sample_evaluator
 from sepcasadi.studies.monte_carlo_fast import FastGrid, fast_runner
 from tests.conftest import PROBLEMS
@@ -122,3 +122,20 @@ def test_samples_outside_the_release_window_are_rerun_on_the_cvodes_path(runs):
     want = replace(ev, runner=ev.fallback).evaluate(np.arange(3), values)
     np.testing.assert_array_equal(got.clearance, want.clearance)
     assert got.parts == want.parts
+
+
+@pytest.mark.slow
+def test_the_accuracy_checks_finer_reference_settles_a_deep_minimum(runs):
+    """Sample 31 of the paper's seed: on the 5 ms grid the accurate path's golden
+    section finds a local minimum 3.4 mm above the one the 1 ms grid (and the
+    0.25 ms grid, to 1e-10 m) finds; rk4 agrees with the finer grid."""
+    ev, _, _, _ = runs
+    values = ev.plan.samples(ev.problem.dispersions.seed, 31, 32)
+    p = ev.model.params.nominal()
+    p[list(ev.plan.indices)] = values[0]
+    coarse = hazard_metric(simulate(ev.model, p, ev.problem.simulation)).bodies[1]
+    sim = reference_simulation(ev.problem.simulation)
+    fine = hazard_metric(simulate(ev.model, p, sim)).bodies[1]
+    assert coarse.min_clearance_m - fine.min_clearance_m > 2e-3  # the 5 ms grid's miss
+    got = ev.runner.chunk(p[None, :])
+    assert abs(got.clearance[0, 1] - fine.min_clearance_m) < TOLERANCE_M
