@@ -20,8 +20,24 @@ integration (RK4 on a fixed grid, not CVODES at 1e-10) and the sampling of
 the clearance (every ``h_heavy``, refined around the minimum and events):
 both effects are measured against the accurate path, never assumed
 (``tests/studies/test_monte_carlo_fast.py`` on dispersed samples, the
-benchmark on 200, and each run's ``accuracy_check``). A sample whose states
-are not finite is reported failed.
+benchmark on 240, and each run's ``accuracy_check``). A sample released
+outside :attr:`FastGrid.release_window` or whose states are not finite is
+re-run on the CVODES batch path (:meth:`FastRunner.redo`).
+
+Measured on the paper's dispersions (240 samples, 480 strap-ons; 2026-12-15,
+``benchmarks/bench_monte_carlo.py``): every clearance within 0.11 mm of the
+accurate path where it is positive and 0.64 mm against it on a 5x finer
+output grid everywhere (deep inside the core the 5 ms grid's own refinement
+misses by up to 3.4 mm, :mod:`~sepcasadi.studies.monte_carlo_check`);
+release and clear times within 3e-6 s; the same collision flags. The grid:
+0.5 ms steps up to 0.07 s (the springs' stroke: 1 ms steps there err by
+0.46 mm, from the stroke phase itself, not only its end), 10 ms after; the
+clearances every 10 ms (20 ms lost contacts). Time per sample (one core):
+~1.1 ms the RK4 steps (283, four right-hand sides of ~1 us each), ~1.6 ms
+the three clearances on the 151 heavy points (~6,400 operations, ~3.5 us,
+each), ~0.2 ms the rest. The hazard interval cannot end the integration
+early: first contacts after ``t_clear`` (a strap-on meeting the other one
+at ~1.2-1.35 s) count.
 """
 
 from __future__ import annotations
