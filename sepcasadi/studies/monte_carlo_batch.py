@@ -21,7 +21,14 @@ trajectory. What it saves against ``simulate`` + ``hazard_metric``:
   rtol = atol = 1e-8) instead of the problem's. Its effect on each sample's
   clearance is measured, not assumed: the study re-runs a subset with the
   problem's settings through ``simulate`` and reports the largest difference
-  (``accuracy_check`` in summary.json; the tests hold it under 1 mm).
+  (``accuracy_check`` in summary.json; measured: under 1 mm except where
+  a strap-on is deep inside the core and the 5 ms refinement it shares
+  with ``simulate`` finds a second local minimum, 3.4 mm off on 1 sample of
+  240, see :mod:`~sepcasadi.studies.monte_carlo_check`).
+
+Long runs use the chunk backend ``rk4`` instead
+(:mod:`~sepcasadi.studies.monte_carlo_fast`, ~4x faster); this runner is
+its fallback for the samples it cannot take.
 
 Backend ``vm`` is the same on CasADi's virtual machine (when there is no
 compiler); ``auto`` takes ``compiled`` when a compiler is found.
