@@ -30,8 +30,12 @@ samples and their rates (:mod:`sepcasadi.runtime.hermite`, error
 ``dt^4 max|x''''| / 384``), and the outputs are evaluated on it exactly.
 Event times are found on it by regula falsi in the bracket of the first
 sign change on the grid; the minimum is the smallest of the two end
-values, the samples strictly inside, and a golden-section minimum over the
-two output intervals around the smallest inside sample. Measured on the
+values, the samples strictly inside, and golden-section minima over the
+two output intervals around each local minimum of the samples within
+``REFINE_WITHIN`` of the lowest. A contact is also looked for between
+samples: each local minimum of the samples below ``DIP_WITHIN`` is refined,
+and if it reaches zero the contact is the zero before it (for the
+clearance to the core and to each other strap-on). Measured on the
 re-approach case: the same numbers to 1e-9 m and 1e-8 s on 10 ms and
 0.25 ms output grids. (A sampled minimum alone errs by up to
 ``max|c''| dt^2 / 8``, and ``c''`` is large where a strap-on point slides
@@ -57,6 +61,14 @@ from sepcasadi.runtime.hazard_grid import HAZARD_OUTPUTS, hazard_function, hazar
 from sepcasadi.runtime.hermite import BetweenSamples, OutputRows
 from sepcasadi.runtime.simulate import Trajectory
 
+#: Local minima of the samples refined for the minimum: those within this of
+#: the lowest [m] (far above the largest sampling shortfall, max|c''| dt^2 / 8,
+#: 1.7 mm on a 5 ms grid; see "How it is computed").
+REFINE_WITHIN = 0.02
+#: A local minimum of the samples below this [m] is refined to look for a
+#: contact between samples (same reasoning).
+DIP_WITHIN = 0.02
+
 
 @dataclass(frozen=True)
 class HazardEvaluator:
@@ -64,12 +76,13 @@ class HazardEvaluator:
 
     ``grid`` is :func:`hazard_function`; ``rows`` evaluates each strap-on's
     clearance, parts, stroke left and clear margin between output times;
-    ``layout[i]`` gives their positions for strap-on i (stroke: None).
+    ``layout[i]`` gives their positions for strap-on i (stroke: None), and
+    ``layout[i]["pairs"]`` those of its clearances to the other strap-ons.
     """
 
     grid: ca.Function
     rows: OutputRows
-    layout: tuple[dict[str, int | None], ...]
+    layout: tuple[dict[str, Any], ...]
 
     @classmethod
     def of(cls, model: Model, n: int) -> HazardEvaluator:
@@ -77,12 +90,17 @@ class HazardEvaluator:
         tab, rows, layout = model.output_table, [], []
         for s in model.strapon_names:
             i_c, i_s, i_m = hazard_rows(model, s)
-            entry: dict[str, int | None] = {}
+            entry: dict[str, Any] = {}
             for key, row in (("c", i_c), ("parts", tab.index(names.output(s, "clearance_parts"))),
                              ("s", i_s), ("m", i_m)):
                 entry[key] = None if row is None else len(rows)
                 if row is not None:
                     rows.append(row)
+            entry["pairs"] = {}
+            for key in tab.names:
+                if _is_pair(key, s):
+                    entry["pairs"][key] = len(rows)
+                    rows.append(tab.index(key))
             layout.append(entry)
         return cls(hazard_function(n), OutputRows(model, rows), tuple(layout))
 
@@ -153,11 +171,6 @@ def _label(feature: int, body_prefix: str, traj: Trajectory) -> str:
     return FEATURES[feature]
 
 
-def _contact(fun: ca.Function, t: np.ndarray, c: np.ndarray) -> float | None:
-    out = fun(t, c, np.zeros_like(t), -np.ones_like(t))
-    return float(out[6]) if float(out[7]) > 0.5 else None
-
-
 def _grid_values(traj: Trajectory, s: str, fun: ca.Function) -> dict:
     out = dict(zip(HAZARD_OUTPUTS, fun(
         traj.t, traj[names.clearance(s)], _row(traj, names.output(s, "spring_stroke_left"), 0.0),
@@ -180,17 +193,60 @@ def _event(t: np.ndarray, v: np.ndarray, bs: BetweenSamples, k: int | None,
     return (float(t[0]) if j == 0 else bs.root(t[j - 1], t[j], k, sign)), True
 
 
+def _local_minima(c: np.ndarray, inside: np.ndarray) -> np.ndarray:
+    """Positions in ``inside`` (sample indices) of c's local minima on the grid, lowest first."""
+    j = inside
+    lo = np.where(j > 0, c[np.maximum(j - 1, 0)], np.inf)
+    hi = np.where(j < len(c) - 1, c[np.minimum(j + 1, len(c) - 1)], np.inf)
+    mins = j[(c[j] <= lo) & (c[j] <= hi)]
+    return mins[np.argsort(c[mins], kind="stable")]
+
+
+def _bracket_minimum(t: np.ndarray, bs: BetweenSamples, k: int, j: int, t_lo: float,
+                     t_hi: float) -> tuple[float, float]:
+    """(clearance, time) of the golden-section minimum over the two intervals around sample j."""
+    lo, hi = max(t[max(j - 1, 0)], t_lo), min(t[min(j + 1, len(t) - 1)], t_hi)
+    t_star, c_star = bs.minimum(lo, hi, k)
+    return float(c_star), float(t_star)
+
+
 def _minimum(t: np.ndarray, c: np.ndarray, bs: BetweenSamples, k: int, t_rel: float,
              t_end: float) -> tuple[float, float]:
-    """(clearance, time) of the minimum over [t_rel, t_end], between samples too."""
+    """(clearance, time) of the minimum over [t_rel, t_end], between samples too.
+
+    Every local minimum of the samples within ``REFINE_WITHIN`` of the lowest
+    one is refined (the lowest sample need not bracket the lowest minimum: two
+    dips a few millimetres apart on the grid can swap order in between).
+    """
     best = min((float(bs.at(t_rel)[k]), t_rel), (float(bs.at(t_end)[k]), t_end))
     inside = np.flatnonzero((t > t_rel) & (t < t_end))
     if inside.size:
-        j = int(inside[np.argmin(c[inside])])
-        lo, hi = max(t[j - 1], t_rel), min(t[min(j + 1, len(t) - 1)], t_end)
-        t_star, c_star = bs.minimum(lo, hi, k)
-        best = min(best, (float(c[j]), float(t[j])), (float(c_star), float(t_star)))
+        mins = np.append(_local_minima(c, inside), inside[np.argmin(c[inside])])
+        for j in np.unique(mins[c[mins] <= c[inside].min() + REFINE_WITHIN]):
+            best = min(best, (float(c[j]), float(t[j])),
+                       _bracket_minimum(t, bs, k, int(j), t_rel, t_end))
     return best
+
+
+def _first_contact(t: np.ndarray, c: np.ndarray, bs: BetweenSamples, k: int) -> float | None:
+    """First time clearance row ``k`` reaches zero, also in a dip between samples.
+
+    A dip: a local minimum of the samples above zero but below ``DIP_WITHIN``
+    whose refined minimum is not; the contact is the zero before it.
+    """
+    hits = []
+    down = np.flatnonzero(c <= 0)
+    if down.size:
+        j = int(down[0])
+        hits.append(float(t[0]) if j == 0 else bs.root(t[j - 1], t[j], k, 1.0))
+    last = int(down[0]) if down.size else len(t)
+    for j in _local_minima(c, np.arange(1, last)):
+        if c[j] >= DIP_WITHIN:
+            break
+        c_star, t_star = _bracket_minimum(t, bs, k, int(j), t[0], t[-1])
+        if c_star <= 0:
+            hits.append(bs.root(t[j - 1], t_star, k, 1.0))  # c(t[j-1]) > c(t[j]) > 0
+    return min(hits) if hits else None
 
 
 def _strapon(traj: Trajectory, i: int, ev: HazardEvaluator,
@@ -210,11 +266,9 @@ def _strapon(traj: Trajectory, i: int, ev: HazardEvaluator,
     t_end = max(t_rel, t_clr)
     c_min, t_min = _minimum(t, c, bs, lay["c"], t_rel, t_end)
     fa, fb = divmod(int(round(bs.at(t_min)[lay["parts"]])), N_FEATURES)
-    t_contact = _event(t, c, bs, lay["c"], 1.0)
-    hits = [t_contact[0]] if t_contact[1] else []
-    hits += [x for x in (_contact(ev.grid, t, np.asarray(traj[key], dtype=float))
-                         for key in traj.model.output_table.names if _is_pair(key, s))
-             if x is not None]
+    hits = [x for x in [_first_contact(t, c, bs, lay["c"])] + [
+        _first_contact(t, np.asarray(traj[key], dtype=float), bs, k)
+        for key, k in lay["pairs"].items()] if x is not None]
     plume_key = names.output(s, "clearance_plume")
     plume = None
     if plume_key in traj.model.output_table.names:
