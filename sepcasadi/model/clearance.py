@@ -171,25 +171,30 @@ class PlumeParams:
         return Profile.of(verts, (0, 1, 1, 0), (0, 2, 0))
 
 
-def _segment(px: ca.SX, py: ca.SX, edge: tuple) -> tuple[ca.SX, ca.SX]:
-    """Distance in a plane from (px, py) to an edge, and the unclamped foot parameter."""
+def _segment_sq(px: ca.SX, py: ca.SX, edge: tuple) -> tuple[ca.SX, ca.SX]:
+    """Squared distance in a plane from (px, py) to an edge, and the unclamped foot parameter."""
     ax, ay, ex, ey, inv_l2 = edge[:5]
     t = ((px - ax) * ex + (py - ay) * ey) * inv_l2
     tc = ca.fmin(ca.fmax(t, 0), 1)
     dx, dy = px - ax - tc * ex, py - ay - tc * ey
-    return ca.sqrt(dx * dx + dy * dy), t
+    return dx * dx + dy * dy, t
 
 
 def _inside(px: ca.SX, py: ca.SX, prof: Profile) -> ca.SX:
-    """1 if (px, py), py >= 0, lies inside the closed polygon (even-odd rule), else 0."""
-    crossings = 0
+    """1 if (px, py), py >= 0, lies inside the closed polygon (even-odd rule), else 0.
+
+    The parity of the crossings is their exclusive or (``!=`` of 0/1 values):
+    the same value as ``fmod(sum, 2)`` without a library call.
+    """
+    parity = None
     for (a, b), edge in zip(zip(prof.vertices, prof.vertices[1:] + prof.vertices[:1],
                                 strict=True), prof.edges, strict=True):
         if isinstance(a[1], int | float) and isinstance(b[1], int | float) and a[1] == b[1] == 0:
             continue  # an edge on the axis: no crossing for py >= 0
         straddles = (a[1] > py) != (b[1] > py)
-        crossings = crossings + straddles * (px < a[0] + (py - a[1]) * edge[5])
-    return ca.fmod(crossings, 2)
+        crossing = ca.logic_and(straddles, px < a[0] + (py - a[1]) * edge[5])
+        parity = crossing if parity is None else parity != crossing
+    return 0 if parity is None else parity
 
 
 def profile_distance(qx: ca.SX, rho: ca.SX, prof: Profile,
@@ -197,16 +202,19 @@ def profile_distance(qx: ca.SX, rho: ca.SX, prof: Profile,
     """Signed distance (negative inside) from meridian point (qx, rho), nearest feature.
 
     ``feature=False`` skips the feature (None), which costs a third of the rest.
+    The nearest edge is found on squared distances and one square root taken
+    (the same value: the square root is monotone and correctly rounded).
     """
-    best, feat = _BIG, 0
+    best, feat = _BIG * _BIG, 0
     for i, edge in enumerate(prof.edges[:len(prof.segment_features)]):  # not the axis
-        d, t = _segment(qx, rho, edge)
+        d2, t = _segment_sq(qx, rho, edge)
         if feature:
             f = ca.if_else(t <= 0, prof.vertex_features[i],
                            ca.if_else(t >= 1, prof.vertex_features[i + 1],
                                       prof.segment_features[i]))
-            feat = ca.if_else(d < best, f, feat)
-        best = ca.fmin(d, best)
+            feat = ca.if_else(d2 < best, f, feat)
+        best = ca.fmin(d2, best)
+    best = ca.sqrt(best)
     return ca.if_else(_inside(qx, rho, prof), -best, best), (feat if feature else None)
 
 

@@ -74,6 +74,7 @@ from sepcasadi.runtime.compiler import (
 DAE_NAME = "sepcasadi_dae"
 SCALED_DAE_NAME = "sepcasadi_scaled_dae"
 OUTPUTS_NAME = "sepcasadi_outputs"
+OUTPUT_MAP_NAME = "sepcasadi_output_map"
 RARE_OPT = "-O0"  # rarely evaluated functions: no measured loss, compiles 2-5x faster
 
 
@@ -102,6 +103,25 @@ def output_rows_function(model: Model, rows: Sequence[int]) -> ca.Function:
     t, x, p = ca.SX.sym("t"), ca.SX.sym("x", nx), ca.SX.sym("p", n_p)
     return ca.Function(OUTPUTS_NAME, [t, x, p], [model.outputs(t, x, p)[list(rows)]],
                        ["t", "x", "p"], ["y"])
+
+
+def output_map_function(model: Model, n: int) -> ca.Function:
+    """``(t (1, n), X (nx, n), p) -> Y (ny, n)``: every output at ``n`` times in one call.
+
+    Values only (no derivatives): what :func:`~sepcasadi.runtime.simulate.simulate`
+    evaluates on its output grid.
+    """
+    rows = output_rows_function(model, range(len(model.output_table.names)))
+    mapped = rows.map(n)
+    t, x = ca.MX.sym("t", 1, n), ca.MX.sym("x", rows.size1_in(1), n)
+    p = ca.MX.sym("p", rows.size1_in(2))
+    return ca.Function(OUTPUT_MAP_NAME, [t, x, p], [mapped(t, x, p)],
+                       ["t", "x", "p"], ["y"])
+
+
+def output_map_sources(fun: ca.Function) -> dict[str, tuple[str, str]]:
+    """C source of a mapped outputs Function (values only; the hot path: FAST_OPT)."""
+    return {"output_map.c": (_dump([fun], "output_map.c"), FAST_OPT)}
 
 
 def _dump(fns: list[ca.Function], name: str) -> str:
@@ -159,14 +179,27 @@ def compiled_dae(model: Model, compiler: Compiler | None = None) -> ca.Function:
 
 
 def _library(stem: str, fun: ca.Function,
-             sources: Callable[[], dict[str, tuple[str, str]]]) -> Path:
-    """The compiled library of ``fun``, looked up under the cheap key first (see module)."""
+             sources: Callable[[], dict[str, tuple[str, str]]],
+             generators: Sequence[Callable] = ()) -> Path:
+    """The compiled library of ``fun``, looked up under the cheap key first (see module).
+
+    ``generators``: the functions that write its sources (their text is part
+    of the key); default :func:`dae_sources` and :func:`output_sources`.
+    """
+    return _keyed_library(stem, fun.serialize(), sources,
+                          generators or (dae_sources, output_sources))
+
+
+def _keyed_library(stem: str, fingerprint: str,
+                   sources: Callable[[], dict[str, tuple[str, str]]],
+                   generators: Sequence[Callable]) -> Path:
+    """:func:`_library` keyed on ``fingerprint`` (a serialised Function) instead."""
     compiler = require_compiler()
     h = hashlib.sha256()
     for part in (compiler.path, compiler.version, " ".join(BASE_FLAGS), ca.__version__, stem,
-                 inspect.getsource(dae_sources), inspect.getsource(output_sources)):
+                 *(inspect.getsource(g) for g in generators)):
         h.update(f"{part}\n".encode())
-    h.update(fun.serialize().encode())
+    h.update(fingerprint.encode())
     return aliased_library(f"{stem}-fn", h.hexdigest(),
                            lambda: cached_library(compiler, stem, sources())[0])
 
@@ -205,6 +238,27 @@ def compiled_outputs(model: Model, rows: Sequence[int] | None = None) -> ca.Func
     rows = range(len(model.output_table.names)) if rows is None else rows
     out = output_rows_function(model, rows)
     return ca.external(OUTPUTS_NAME, str(_library("outputs", out, lambda: output_sources(out))))
+
+
+def compiled_output_map(model: Model, n: int) -> ca.Function:
+    """:func:`output_map_function` loaded from compiled C (compiled on a cache miss).
+
+    One C call evaluates every output at the ``n`` times (paper problem:
+    ~5 ms for 301 times against ~19 ms mapped on CasADi's VM; about 8 s to
+    compile, once).
+
+    Raises
+    ------
+    CompileError
+        No compiler, or compiling failed.
+    """
+    def sources() -> dict[str, tuple[str, str]]:
+        return output_map_sources(output_map_function(model, n))
+
+    # keyed on the model's outputs and n (the map is built only on a miss)
+    lib = _keyed_library(f"output_map{n}", model.outputs.serialize(), sources,
+                         (output_map_function, output_rows_function, output_map_sources, _dump))
+    return ca.external(OUTPUT_MAP_NAME, str(lib))
 
 
 def compiled_backend(model: Model, rows: Sequence[int]) -> CompiledBackend:

@@ -11,7 +11,7 @@ from sepcasadi import names
 from sepcasadi.errors import CompileError, IntegrationError
 from sepcasadi.model.model import Model
 from sepcasadi.problem.schema import Simulation
-from sepcasadi.runtime.compiled import compiled_dae, compiled_outputs, dae_function
+from sepcasadi.runtime.compiled import compiled_dae, compiled_output_map, dae_function
 from sepcasadi.runtime.settings import IntegratorSettings, use_compiled
 
 
@@ -88,13 +88,37 @@ def make_integrator(model: Model, sim: Simulation, grid: np.ndarray | None = Non
     return ca.integrator("F", settings.plugin, dae, float(grid[0]), list(grid[1:]), opts)
 
 
+def output_map(model: Model, sim: Simulation, n: int | None = None) -> ca.Function:
+    """Every output at the ``n`` (default ``sim.n_output``) grid times in one call.
+
+    ``(t (1, n), X (nx, n), p) -> Y (ny, n)``. On compiled C
+    (:func:`~sepcasadi.runtime.compiled.compiled_output_map`, values only, cached on
+    disk) when ``simulation.compiled`` resolves to true, else the model's
+    outputs mapped on CasADi's VM; the two agree to the last bit (the C is
+    compiled without fused multiply-adds). ``compiled: "auto"`` falls back to
+    the VM if compiling fails; ``compiled: true`` raises IntegrationError.
+    """
+    n = sim.n_output if n is None else n
+    if use_compiled(sim.compiled):
+        try:
+            return compiled_output_map(model, n)
+        except CompileError as exc:
+            if sim.compiled is True:
+                raise IntegrationError(f"simulation.compiled: {exc}") from None
+    return model.outputs.map(n)
+
+
 def simulate(model: Model, p: np.ndarray, sim: Simulation,
              integrator: ca.Function | None = None,
-             settings: IntegratorSettings | None = None) -> Trajectory:
+             settings: IntegratorSettings | None = None,
+             outputs: ca.Function | None = None) -> Trajectory:
     """Integrate from the model's initial state at parameters ``p``.
 
-    ``integrator`` (from :func:`make_integrator`) is reused if given, else
-    one is built with ``settings`` (default: the problem's).
+    ``integrator`` (from :func:`make_integrator`) and ``outputs`` (from
+    :func:`output_map`) are reused if given, else built (``settings``
+    default to the problem's). Building costs tens of milliseconds even on a
+    cache hit (the compiled libraries are looked up and verified): in a loop,
+    pass both, or use :func:`make_simulator`.
 
     Raises
     ------
@@ -104,7 +128,8 @@ def simulate(model: Model, p: np.ndarray, sim: Simulation,
     """
     grid = output_grid(sim)
     integ = make_integrator(model, sim, grid, settings) if integrator is None else integrator
-    return _run(model, sim, integ, model.outputs.map(len(grid)), p)
+    outs = output_map(model, sim, len(grid)) if outputs is None else outputs
+    return _run(model, sim, integ, outs, p)
 
 
 def integrate_states(model: Model, integrator: ca.Function, p: np.ndarray, plugin: str,
@@ -141,10 +166,7 @@ def _run(model: Model, sim: Simulation, integrator: ca.Function, outputs: ca.Fun
 class Simulator:
     """:func:`simulate` with everything built once: the integrator and the outputs.
 
-    Build with :func:`make_simulator`; ``outputs`` is the model's outputs
-    mapped over the output grid, on compiled C when ``simulation.compiled``
-    resolves to true (:func:`~sepcasadi.runtime.settings.use_compiled`), on
-    CasADi's VM otherwise.
+    Build with :func:`make_simulator`; ``outputs`` is :func:`output_map`.
     """
 
     model: Model
@@ -166,13 +188,5 @@ def make_simulator(model: Model, sim: Simulation,
     IntegrationError
         Compiled code was asked for (``compiled: true``) and cannot be built.
     """
-    n = sim.n_output
-    outputs = model.outputs.map(n)
-    if use_compiled(sim.compiled):
-        try:
-            outputs = compiled_outputs(model).map(n)
-        except CompileError as exc:
-            if sim.compiled is True:
-                raise IntegrationError(f"simulation.compiled: {exc}") from None
-    return Simulator(model, sim, make_integrator(model, sim, settings=settings), outputs)
-
+    return Simulator(model, sim, make_integrator(model, sim, settings=settings),
+                     output_map(model, sim))

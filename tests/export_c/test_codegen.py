@@ -311,7 +311,10 @@ def test_compiled_integrator_matches_vm_and_is_cached(tmp_path, monkeypatch):
     vm = simulate(model, model.params.nominal(), problem.simulation)
     cc = simulate(model, model.params.nominal(), compiled)
     assert np.abs(cc.x - vm.x).max() <= 1e-12 * np.abs(vm.x).max()
-    assert len(list((tmp_path / "cache").glob("*.so"))) == 1
+    # one DAE library, and one library of the outputs mapped over the grid (under its key
+    # and its cheap alias)
+    assert len(list((tmp_path / "cache").glob("dae-*.so"))) == 1
+    assert len(list((tmp_path / "cache").glob("output_map*.so"))) == 2
 
     def no_compile(*args, **kwargs):
         raise AssertionError("compiled again despite the cache")

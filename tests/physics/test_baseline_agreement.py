@@ -1,6 +1,6 @@
 """The CasADi model against an independent numpy implementation of the same equations.
 
-``benchmarks/numpy_model.py`` is written from the equations (paper Eqs. 1, 2,
+``benchmarks/numpy_model/`` is written from the equations (paper Eqs. 1, 2,
 attitude quaternion kinematics, springs with the softplus end of contact,
 thrust and tail-off, gravity, the paper's aerodynamics), without CasADi,
 reading its numbers by name from the parameter vector. Checked here:
@@ -37,11 +37,13 @@ from tests.conftest import PROBLEMS, ROOT
 
 
 def _load_numpy_model():
-    """Import ``benchmarks/numpy_model.py`` by path (it has no side effects)."""
+    """Import the package ``benchmarks/numpy_model`` by path (it has no side effects)."""
     name = "sepcasadi_benchmarks_numpy_model"
     if name in sys.modules:
         return sys.modules[name]
-    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / "numpy_model.py")
+    folder = ROOT / "benchmarks" / "numpy_model"
+    spec = importlib.util.spec_from_file_location(name, folder / "__init__.py",
+                                                  submodule_search_locations=[str(folder)])
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module  # dataclasses resolve their module through sys.modules
     spec.loader.exec_module(module)
