@@ -11,7 +11,7 @@ is then cached in ``benchmarks/build/``)::
 What it does:
 
 1. Builds the CasADi model of ``problems/paper_4deg.yaml`` and the independent
-   numpy model (``benchmarks/numpy_model.py``) from the same parameter vector.
+   numpy model (``benchmarks/numpy_model/``) from the same parameter vector.
 2. Reference: scipy DOP853 at rtol = atol = 1e-13 on the numpy right-hand
    side (cross-checked against CVODES at 1e-13 on the CasADi one).
 3. For each method, the loosest tolerance (rtol = atol = tol) at which the
@@ -31,16 +31,16 @@ What it does:
    construction, code generation, gcc) are measured and reported separately.
 
 Methods: scipy ``solve_ivp`` RK45 and DOP853 on the numpy right-hand side
-(what a user would write); CasADi CVODES (BDF/Newton, the package default of
-``sepcasadi.runtime.simulate.make_integrator``; Adams/Newton; Adams/functional)
+(what a user would write); CasADi CVODES (BDF/Newton; Adams/Newton;
+Adams/functional, the package default with ``simulation.method: adams``)
 evaluated by CasADi's virtual machine; the same with the integrator's ``jit``
 option (CasADi generates and compiles its ``daeF`` / ``jacF``); and CVODES on
 an external library (C of the integrator's DAE ``oracle()`` and its Jacobian,
 ``gcc -O3 -shared -fPIC``, loaded with ``casadi.external``); and, where the
 package has it, ``simulation.compiled: true`` (the package's own generated and
-cached right-hand side with all first derivatives). The end-to-end
-``sepcasadi.runtime.simulate.simulate`` (integration + outputs + domain checks) is
-timed for information at the BDF tolerance.
+cached right-hand side with all first derivatives). Then one ``simulate``
+end to end (trajectory and clearance histories on the grid) against the
+scipy methods followed by numpy clearances: ``simulate_end_to_end.py``.
 """
 
 from __future__ import annotations
@@ -69,10 +69,11 @@ ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 
 from numpy_model import N_STATE, NumpyModel  # noqa: E402
+from simulate_end_to_end import time_end_to_end  # noqa: E402
 
 from sepcasadi import names  # noqa: E402
 from sepcasadi.problem.loader import load_problem  # noqa: E402
-from sepcasadi.runtime.simulate import make_integrator, output_grid, simulate  # noqa: E402
+from sepcasadi.runtime.simulate import make_integrator, output_grid  # noqa: E402
 
 PROBLEM = ROOT / "problems" / "paper_4deg.yaml"
 RESULTS = HERE / "results" / "simulate.json"
@@ -205,9 +206,10 @@ def casadi_runner(s: Setup, F: ca.Function) -> tuple[Runner, Callable[[], dict]]
     return run, stats
 
 
+# every option explicit: the problem's own settings (simulation.method) must not leak in
 CVODES_VARIANTS = {
-    "BDF/Newton": {},
-    "Adams/Newton": {"linear_multistep_method": "adams"},
+    "BDF/Newton": {"linear_multistep_method": "bdf", "nonlinear_solver_iteration": "newton"},
+    "Adams/Newton": {"linear_multistep_method": "adams", "nonlinear_solver_iteration": "newton"},
     "Adams/functional": {"linear_multistep_method": "adams",
                          "nonlinear_solver_iteration": "functional"},
 }
@@ -326,43 +328,6 @@ def time_methods(methods: list[Method], rounds: int, min_round_s: float) -> None
                     break
 
 
-def time_end_to_end(s: Setup, by_name: dict, rounds: int) -> dict:
-    """``make_simulator`` end to end (integration and every output on the grid), compiled
-    and on the VM, at the tolerance of the matching integration-only method, interleaved
-    with the RK45 baseline. The baseline's clearance histories are not counted (the numpy
-    model has none): its time is a lower bound, so the ratios are lower bounds too."""
-    from sepcasadi.runtime.simulate import make_simulator
-
-    rk45 = by_name["scipy RK45, numpy rhs"]
-    runs = {"RK45 integration only (baseline lower bound)": rk45.runner}
-    for label, source, compiled in (("simulate end to end, compiled", "CVODES Adams/functional, "
-                                     "simulation.compiled", True),
-                                    ("simulate end to end, VM", "CVODES Adams/functional, "
-                                     "CasADi VM", False)):
-        if source not in by_name:
-            continue
-        tol = by_name[source].tol
-        sim = s.sim.model_copy(update={"rtol": tol, "atol": tol, "method": "adams",
-                                       "compiled": compiled})
-        simulator = make_simulator(s.model, sim)
-        simulator(s.p)
-        runs[f"{label} (tol {tol:.2e})"] = lambda f=simulator: f(s.p)
-    times: dict[str, list[float]] = {k: [] for k in runs}
-    for _ in range(max(rounds, 5)):
-        for k, f in runs.items():
-            for _ in range(5 if "RK45" in k else 40):
-                t0 = time.perf_counter()
-                f()
-                times[k].append(time.perf_counter() - t0)
-    med = {k: statistics.median(v) for k, v in times.items()}
-    base = med["RK45 integration only (baseline lower bound)"]
-    print("\nend to end (integration + every output on the grid):")
-    for k, v in med.items():
-        print(f"  {k:62s} {v * 1e3:9.3f} ms   x{base / v:7.1f} vs RK45")
-    return {k: {"time_ms": round(v * 1e3, 4), "speedup_vs_rk45": round(base / v, 2)}
-            for k, v in med.items()}
-
-
 def machine() -> dict:
     """What the numbers were measured on."""
     cpu = platform.processor() or platform.machine()
@@ -387,7 +352,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="final CG positions, clearance histories, or both (default)")
     ap.add_argument("--rounds", type=int, default=7, help="interleaved timing rounds")
     ap.add_argument("--quick", action="store_true",
-                    help="3 rounds, no compiled variants (no gcc, no jit)")
+                    help="3 rounds; no jit and no external library (the package's cached "
+                         "compiled path stays)")
     ap.add_argument("--no-cache", action="store_true", help="recompile the external library")
     ap.add_argument("--out", type=Path, default=RESULTS, help="JSON output file")
     ap.add_argument("--verbose", action="store_true", help="print every tolerance tried")
@@ -417,16 +383,18 @@ def main(argv: list[str] | None = None) -> int:
         s.one_off.update({f"external_{k}": v for k, v in ext_times.items()})
         for v in CVODES_VARIANTS:
             methods.append(Method(f"CVODES {v}, external C", cvodes_external(s, ext, v)))
-        if "compiled" in type(s.sim).model_fields:
-            t0 = time.perf_counter()
-            try:
-                cvodes_vm(s, "BDF/Newton", compiled=True)(1e-8)
-                s.one_off["sepcasadi_compiled_make_integrator_s"] = time.perf_counter() - t0
-                for v in ("BDF/Newton", "Adams/functional"):
-                    methods.append(Method(f"CVODES {v}, simulation.compiled",
-                                          cvodes_vm(s, v, compiled=True)))
-            except Exception as exc:  # the package path is optional here
-                print(f"  simulation.compiled skipped: {exc}")
+    # the package's own compiled path (cached on disk; the same states as the VM's, so
+    # the VM row's tolerance); in --quick too (no compile once the cache is warm)
+    t0 = time.perf_counter()
+    try:
+        cvodes_vm(s, "BDF/Newton", compiled=True)(1e-8)
+        s.one_off["sepcasadi_compiled_make_integrator_s"] = time.perf_counter() - t0
+        for v in ("BDF/Newton", "Adams/functional"):
+            methods.append(Method(f"CVODES {v}, simulation.compiled",
+                                  cvodes_vm(s, v, compiled=True),
+                                  tol_from=f"CVODES {v}, CasADi VM"))
+    except Exception as exc:  # the package path is optional here
+        print(f"  simulation.compiled skipped: {exc}")
 
     by_name = {m.name: m for m in methods}
     for m in methods:
@@ -446,17 +414,6 @@ def main(argv: list[str] | None = None) -> int:
 
     time_methods(methods, rounds, min_round_s=0.2)
     end_to_end = time_end_to_end(s, by_name, rounds)
-
-    # For information: the package's end-to-end call at the BDF tolerance.
-    bdf = by_name["CVODES BDF/Newton, CasADi VM"]
-    sim_bdf = s.sim.model_copy(update={"rtol": bdf.tol, "atol": bdf.tol, "compiled": False})
-    F_bdf = make_integrator(s.model, sim_bdf, s.grid)
-    simulate(s.model, s.p, sim_bdf, F_bdf)
-    t_sim = []
-    for _ in range(max(20, 5 * rounds)):
-        t0 = time.perf_counter()
-        simulate(s.model, s.p, sim_bdf, F_bdf)
-        t_sim.append(time.perf_counter() - t0)
 
     med = {m.name: statistics.median(m.times_s) for m in methods}
     t_rk45, t_dop = med["scipy RK45, numpy rhs"], med["scipy DOP853, numpy rhs"]
@@ -491,8 +448,6 @@ def main(argv: list[str] | None = None) -> int:
               f"{r['clearance_history_error_m']:8.1e} {r['rhs_evaluations']:6d} "
               f"{r['time_ms']:9.3f} {r['speedup_vs_rk45']:8.1f} {r['speedup_vs_dop853']:8.1f} "
               f"{r['build_s']:8.3f}")
-    print(f"{'simulate() end-to-end, BDF (info)':46s} {bdf.tol:8.1e} {'':8s} {'':8s} {'':6s} "
-          f"{statistics.median(t_sim) * 1e3:9.3f}")
     print("one-off costs [s]: " + ", ".join(
         f"{k} {v:.3g}" if isinstance(v, float) else f"{k} {v}" for k, v in s.one_off.items()))
 
@@ -511,7 +466,6 @@ def main(argv: list[str] | None = None) -> int:
         "machine": machine_info,
         "date": time.strftime("%Y-%m-%d"),
         "methods": rows,
-        "simulate_end_to_end_bdf_ms": round(statistics.median(t_sim) * 1e3, 4),
         "end_to_end": end_to_end,
         "one_off_s": {k: (round(v, 3) if isinstance(v, float) else v)
                       for k, v in s.one_off.items()},

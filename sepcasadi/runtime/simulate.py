@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
@@ -105,7 +105,7 @@ def output_map(model: Model, sim: Simulation, n: int | None = None) -> ca.Functi
         except CompileError as exc:
             if sim.compiled is True:
                 raise IntegrationError(f"simulation.compiled: {exc}") from None
-    return model.outputs.map(n)
+    return model.outputs.map("outputs_on_grid", "serial", n, [2], [])
 
 
 def simulate(model: Model, p: np.ndarray, sim: Simulation,
@@ -115,8 +115,8 @@ def simulate(model: Model, p: np.ndarray, sim: Simulation,
     """Integrate from the model's initial state at parameters ``p``.
 
     ``integrator`` (from :func:`make_integrator`) and ``outputs`` (from
-    :func:`output_map`) are reused if given, else built (``settings``
-    default to the problem's). Building costs tens of milliseconds even on a
+    :func:`output_map`, or any Function ``(t (1, n), X (nx, n), p) -> Y (ny, n)``)
+    are reused if given, else built (``settings`` default to the problem's). Building costs tens of milliseconds even on a
     cache hit (the compiled libraries are looked up and verified): in a loop,
     pass both, or use :func:`make_simulator`.
 
@@ -129,7 +129,11 @@ def simulate(model: Model, p: np.ndarray, sim: Simulation,
     grid = output_grid(sim)
     integ = make_integrator(model, sim, grid, settings) if integrator is None else integrator
     outs = output_map(model, sim, len(grid)) if outputs is None else outputs
-    return _run(model, sim, integ, outs, p)
+    return Simulator(model, sim, integ, outs, _Buffers(model, integ, outs, grid))(p)
+
+
+def _failure(plugin: str, exc: Exception) -> IntegrationError:
+    return IntegrationError(f"integrator {plugin} failed: {str(exc).splitlines()[-1]}")
 
 
 def integrate_states(model: Model, integrator: ca.Function, p: np.ndarray, plugin: str,
@@ -145,8 +149,7 @@ def integrate_states(model: Model, integrator: ca.Function, p: np.ndarray, plugi
     try:
         xf = integrator(x0=x0, p=p_dm if t_end is None else ca.vertcat(p_dm, t_end))["xf"]
     except RuntimeError as exc:
-        raise IntegrationError(f"integrator {plugin} failed: "
-                               f"{str(exc).splitlines()[-1]}") from None
+        raise _failure(plugin, exc) from None
     X = np.hstack([np.array(x0), np.array(xf)])
     if not np.all(np.isfinite(X)):
         raise IntegrationError("integrator returned non-finite states")
@@ -162,21 +165,82 @@ def _run(model: Model, sim: Simulation, integrator: ca.Function, outputs: ca.Fun
     return Trajectory(model, np.asarray(p, dtype=float).copy(), grid, X.T, Y)
 
 
+class _Buffers:
+    """Memory the three Functions of a run read and write in place (no conversions).
+
+    CasADi's conversions between numpy and DM cost ~1.7 ms a run on the
+    paper problem (about 40 ns an entry) against 4.5 ms of computing: with
+    :meth:`casadi.Function.buffer` ``x0(p)`` writes the first row of ``X``,
+    the integrator the others (its ``xf``, column-major (nx, n - 1), is
+    row-major (n - 1, nx)) and the outputs read ``X`` and write ``Y``
+    (n, ny) in the same way. Not re-entrant: one run at a time.
+    """
+
+    def __init__(self, model: Model, integrator: ca.Function, outputs: ca.Function,
+                 grid: np.ndarray) -> None:
+        n, nx = len(grid), model.f.size1_in(1)
+        self.t = np.ascontiguousarray(grid, dtype=float)
+        self.p = np.zeros(model.f.size1_in(2))
+        self.X = np.zeros((n, nx))
+        self.Y = np.zeros((n, outputs.size1_out(0)))
+        self._x0 = self._bind(model.x0, {0: self.p}, {0: self.X[0]})
+        self._integ = self._bind(integrator, {integrator.index_in("x0"): self.X[0],
+                                              integrator.index_in("p"): self.p},
+                                 {integrator.index_out("xf"): self.X[1:]})
+        self._outputs = self._bind(outputs, {0: self.t, 1: self.X, 2: self.p}, {0: self.Y})
+
+    @staticmethod
+    def _bind(fun: ca.Function, args: dict, results: dict) -> tuple:
+        buf, evaluate = fun.buffer()
+        for i, a in args.items():
+            buf.set_arg(i, memoryview(a))
+        for i, r in results.items():
+            buf.set_res(i, memoryview(r))
+        return buf, evaluate
+
+    @staticmethod
+    def _eval(pair: tuple, what: str) -> None:
+        buf, evaluate = pair
+        evaluate()
+        if buf.ret() != 0:
+            raise RuntimeError(f"{what} returned {buf.ret()}")
+
+    def run(self, p: np.ndarray, plugin: str) -> tuple[np.ndarray, np.ndarray]:
+        """States (n, nx) and outputs (n, ny) at ``p``, fresh arrays (IntegrationError)."""
+        self.p[:] = p
+        self._eval(self._x0, "x0")
+        try:
+            self._eval(self._integ, "the integrator")
+        except RuntimeError as exc:
+            raise _failure(plugin, exc) from None
+        if not np.all(np.isfinite(self.X)):
+            raise IntegrationError("integrator returned non-finite states")
+        self._eval(self._outputs, "the outputs")
+        return self.X.copy(), self.Y.copy()
+
+
 @dataclass(frozen=True)
 class Simulator:
     """:func:`simulate` with everything built once: the integrator and the outputs.
 
     Build with :func:`make_simulator`; ``outputs`` is :func:`output_map`.
+    A Simulator evaluates in memory of its own (no numpy-CasADi conversions):
+    use one per thread.
     """
 
     model: Model
     sim: Simulation
     integrator: ca.Function
     outputs: ca.Function
+    buffers: _Buffers | None = field(default=None, repr=False, compare=False)
 
     def __call__(self, p: np.ndarray) -> Trajectory:
         """The trajectory at parameters ``p`` (IntegrationError as :func:`simulate`)."""
-        return _run(self.model, self.sim, self.integrator, self.outputs, p)
+        if self.buffers is None:
+            return _run(self.model, self.sim, self.integrator, self.outputs, p)
+        p = np.asarray(p, dtype=float).copy()
+        X, Y = self.buffers.run(p, self.sim.integrator)
+        return Trajectory(self.model, p, self.buffers.t.copy(), X, Y)
 
 
 def make_simulator(model: Model, sim: Simulation,
@@ -188,5 +252,6 @@ def make_simulator(model: Model, sim: Simulation,
     IntegrationError
         Compiled code was asked for (``compiled: true``) and cannot be built.
     """
-    return Simulator(model, sim, make_integrator(model, sim, settings=settings),
-                     output_map(model, sim))
+    integrator, outputs = make_integrator(model, sim, settings=settings), output_map(model, sim)
+    return Simulator(model, sim, integrator, outputs,
+                     _Buffers(model, integrator, outputs, output_grid(sim)))
