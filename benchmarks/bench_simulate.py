@@ -46,13 +46,9 @@ scipy methods followed by numpy clearances: ``simulate_end_to_end.py``.
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import math
-import os
-import platform
 import statistics
-import subprocess
 import sys
 import time
 from collections.abc import Callable
@@ -61,13 +57,13 @@ from pathlib import Path
 
 import casadi as ca
 import numpy as np
-import scipy
 from scipy.integrate import solve_ivp
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 
+from bench_support import build_external, find_tolerance, machine, time_methods  # noqa: E402,I001
 from numpy_model import N_STATE, NumpyModel  # noqa: E402
 from simulate_end_to_end import time_end_to_end  # noqa: E402
 
@@ -79,7 +75,6 @@ PROBLEM = ROOT / "problems" / "paper_4deg.yaml"
 RESULTS = HERE / "results" / "simulate.json"
 BUILD = HERE / "build"
 REF_TOL = 1e-13
-TOL_GRID = [10.0 ** (-k / 5) for k in range(15, 61)]  # 1e-3 .. 1e-12, 5 a decade
 
 Runner = Callable[[], np.ndarray]
 METRICS = {
@@ -235,48 +230,6 @@ def cvodes_vm(s: Setup, variant: str, extra: dict | None = None, compiled: bool 
     return make
 
 
-def build_external(s: Setup, use_cache: bool) -> tuple[ca.Function, dict]:
-    """C of the integrator's DAE oracle and its Jacobian, gcc -O3, casadi.external.
-
-    Returns the external DAE Function and the one-off times; the library is
-    cached in ``benchmarks/build/`` under the hash of its C source.
-    """
-    times = {}
-    t0 = time.perf_counter()
-    vm_sim = s.sim.model_copy(update={"compiled": False})
-    oracle = make_integrator(s.model, vm_sim, s.grid).oracle()
-    name = "sep_dae"
-    dae = ca.Function(name, [oracle.sx_in(i) for i in range(oracle.n_in())],
-                      oracle.call([oracle.sx_in(i) for i in range(oracle.n_in())]),
-                      oracle.name_in(), oracle.name_out())
-    BUILD.mkdir(exist_ok=True)
-    cg = ca.CodeGenerator(f"{name}.c", {"with_header": False})
-    cg.add(dae)
-    cg.add(dae.jacobian())
-    source = cg.dump()
-    times["codegen_s"] = time.perf_counter() - t0
-    digest = hashlib.sha256(source.encode()).hexdigest()[:16]
-    lib = BUILD / f"{name}_{digest}.so"
-    meta = lib.with_suffix(".json")
-    if use_cache and lib.exists() and meta.exists():
-        times["gcc_O3_s"] = json.loads(meta.read_text())["gcc_O3_s"]
-        times["gcc_cached"] = True
-    else:
-        c_file = BUILD / f"{name}_{digest}.c"
-        c_file.write_text(source)
-        t0 = time.perf_counter()
-        subprocess.run(["gcc", "-O3", "-shared", "-fPIC", str(c_file), "-o", str(lib)],
-                       check=True)
-        times["gcc_O3_s"] = time.perf_counter() - t0
-        times["gcc_cached"] = False
-        meta.write_text(json.dumps({"gcc_O3_s": times["gcc_O3_s"]}))
-        c_file.unlink()
-    t0 = time.perf_counter()
-    ext = ca.external(name, str(lib))
-    times["load_s"] = time.perf_counter() - t0
-    return ext, times
-
-
 def cvodes_external(s: Setup, ext: ca.Function, variant: str):
     """Factory: CVODES on the external (compiled) DAE."""
     def make(tol: float):
@@ -284,63 +237,6 @@ def cvodes_external(s: Setup, ext: ca.Function, variant: str):
                           cvodes_options(tol, variant))
         return casadi_runner(s, F)
     return make
-
-
-def find_tolerance(s: Setup, m: Method, verbose: bool = False) -> None:
-    """Loosest tolerance meeting the target (see module)."""
-    def trial(tol: float) -> tuple[bool, dict]:
-        run, _ = m.make(tol)
-        try:
-            err = s.errors(run())
-        except RuntimeError:
-            return False, {}
-        ok = s.meets_target(err)
-        if verbose:
-            print(f"    {m.name}: tol {tol:.3e} final {err['final_position_m']:.2e} m, "
-                  f"clearance {err['clearance_history_m']:.2e} m {'ok' if ok else '-'}")
-        return ok, err
-
-    results = [(tol, *trial(tol)) for tol in TOL_GRID]
-    chosen = None
-    for k in range(len(results) - 1, -1, -1):
-        if not results[k][1]:
-            break
-        chosen = k
-    if chosen is None:
-        raise RuntimeError(f"{m.name}: the target is not met at {TOL_GRID[-1]:g}")
-    tol_ok, _, err_ok = results[chosen]
-    m.tol, m.errors = tol_ok, err_ok
-
-
-def time_methods(methods: list[Method], rounds: int, min_round_s: float) -> None:
-    """Interleaved timing: every round runs every method for at least ``min_round_s``."""
-    for m in methods:
-        m.runner()  # warm-up (first-call allocations, page faults)
-    for _ in range(rounds):
-        for m in methods:
-            start = time.perf_counter()
-            while True:
-                t0 = time.perf_counter()
-                m.runner()
-                t1 = time.perf_counter()
-                m.times_s.append(t1 - t0)
-                if t1 - start >= min_round_s:
-                    break
-
-
-def machine() -> dict:
-    """What the numbers were measured on."""
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(),
-            "numpy": np.__version__, "scipy": scipy.__version__, "casadi": ca.__version__,
-            "load_average_at_start": os.getloadavg()[0]}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -379,7 +275,7 @@ def main(argv: list[str] | None = None) -> int:
                 "jit": True, "compiler": "shell",
                 "jit_options": {"flags": ["-O3"], "verbose": False}}),
                 tol_from=f"CVODES {v}, CasADi VM"))
-        ext, ext_times = build_external(s, use_cache=not args.no_cache)
+        ext, ext_times = build_external(s, use_cache=not args.no_cache, build=BUILD)
         s.one_off.update({f"external_{k}": v for k, v in ext_times.items()})
         for v in CVODES_VARIANTS:
             methods.append(Method(f"CVODES {v}, external C", cvodes_external(s, ext, v)))

@@ -116,9 +116,10 @@ def simulate(model: Model, p: np.ndarray, sim: Simulation,
 
     ``integrator`` (from :func:`make_integrator`) and ``outputs`` (from
     :func:`output_map`, or any Function ``(t (1, n), X (nx, n), p) -> Y (ny, n)``)
-    are reused if given, else built (``settings`` default to the problem's). Building costs tens of milliseconds even on a
-    cache hit (the compiled libraries are looked up and verified): in a loop,
-    pass both, or use :func:`make_simulator`.
+    are reused if given, else built (``settings`` default to the problem's).
+    Building costs tens of milliseconds even on a cache hit (the compiled
+    libraries are looked up and verified): in a loop, pass both, or use
+    :func:`make_simulator`.
 
     Raises
     ------
