@@ -35,7 +35,12 @@ cache): plain ``f(t, x, p)`` for :func:`~sepcasadi.runtime.simulate.simulate`,
 and time-scaled ``(tau, x, [p, t_end]) -> t_end f(tau t_end, x, p)`` for the
 :class:`~sepcasadi.runtime.evaluator.Evaluator` (one integrator serves every
 end time). Outputs (:func:`compiled_outputs`): chosen rows of the model's
-outputs ``(t, x, p) -> y[rows]`` with forward and reverse derivatives.
+outputs ``(t, x, p) -> y[rows]`` with forward and reverse derivatives. The
+output map (:func:`compiled_output_map`): every output at all ``n`` grid
+times in one C call, values only, what ``simulate`` evaluates; its source
+has CasADi's ``fmin``/``fmax`` helpers written as selections (gcc otherwise
+calls the C library ~2,000 times a time point), and the point function's
+common subexpressions merged (:func:`casadi.cse`), both with the same values.
 
 Cache. Libraries are built and cached by
 :func:`~sepcasadi.runtime.compiler.cached_library` (keyed by the C sources).
