@@ -48,6 +48,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import statistics
 import sys
 import time
@@ -359,7 +360,7 @@ def main(argv: list[str] | None = None) -> int:
         "reference": f"scipy DOP853, numpy rhs, rtol=atol={REF_TOL:g}",
         "reference_cross_check_cvodes_m": float(f"{cross_check:.3e}"),
         "speedup": "time of RK45 (or DOP853) / time of the method",
-        "machine": machine_info,
+        "machine": {**machine_info, "load_average_at_end": os.getloadavg()[0]},
         "date": time.strftime("%Y-%m-%d"),
         "methods": rows,
         "end_to_end": end_to_end,
