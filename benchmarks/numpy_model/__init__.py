@@ -72,20 +72,9 @@ as fixed in the strap-on's axes; ``x_S = (1, 0, 0)``):
 
 from __future__ import annotations
 
-from .algebra import (
-           N_STATE,
-           X_S,
-           ParamReader,
-           cross,
-           cross_rows_sum,
-           dcm_quaternion,
-           skew,
-           table_factor,
-)
+from .algebra import N_STATE, dcm_quaternion
 from .clearance import ClearancesNp, SurfaceNp
 from .model import NumpyModel
-from .parts import AeroNp, RigidBody, SpringsNp, StrapOnNp, _free_body
+from .parts import _free_body
 
-__all__ = ["N_STATE", "X_S", "AeroNp", "ClearancesNp", "NumpyModel", "ParamReader", "RigidBody",
-           "SpringsNp", "StrapOnNp", "SurfaceNp", "_free_body", "cross", "cross_rows_sum",
-           "dcm_quaternion", "skew", "table_factor"]
+__all__ = ["N_STATE", "ClearancesNp", "NumpyModel", "SurfaceNp", "_free_body", "dcm_quaternion"]
