@@ -180,6 +180,12 @@ class _Buffers:
     def __init__(self, model: Model, integrator: ca.Function, outputs: ca.Function,
                  grid: np.ndarray) -> None:
         n, nx = len(grid), model.f.size1_in(1)
+        sizes = {"the integrator's xf": (integrator.nnz_out(integrator.index_out("xf")),
+                                         (n - 1) * nx),
+                 "the outputs' X": (outputs.nnz_in(1), n * nx)}
+        for what, (got, want) in sizes.items():
+            if got != want:  # a buffer of another size would be read or written in part
+                raise ValueError(f"{what} has {got} entries, the output grid needs {want}")
         self.t = np.ascontiguousarray(grid, dtype=float)
         self.p = np.zeros(model.f.size1_in(2))
         self.X = np.zeros((n, nx))

@@ -21,7 +21,7 @@ from sepcasadi.problem.loader import load_problem
 from sepcasadi.runtime.compiled import output_map_sources
 from sepcasadi.runtime.compiler import cached_library, find_compiler
 from sepcasadi.runtime.settings import IntegratorSettings
-from sepcasadi.runtime.simulate import _run, make_simulator, output_map, simulate
+from sepcasadi.runtime.simulate import _run, make_integrator, make_simulator, output_map, simulate
 from tests.conftest import PROBLEMS
 
 needs_cc = pytest.mark.skipif(find_compiler() is None, reason="no C compiler found")
@@ -91,3 +91,11 @@ def test_inlined_min_max_are_c99_fmin_fmax(tmp_path, monkeypatch):
             np.testing.assert_array_equal(np.isnan(got), np.isnan(want))
             ok = ~np.isnan(want)
             np.testing.assert_array_equal(got[ok], want[ok])
+
+
+def test_buffers_refuse_functions_of_another_grid(short):
+    problem, model = short
+    sim = problem.simulation.model_copy(update={"compiled": False})
+    other = make_integrator(model, sim, np.linspace(0.0, 0.9, 91))
+    with pytest.raises(ValueError, match="xf has 3510 entries, the output grid needs 7020"):
+        simulate(model, model.params.nominal(), sim, other)
