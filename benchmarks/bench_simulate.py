@@ -11,7 +11,7 @@ is then cached in ``benchmarks/build/``)::
 What it does:
 
 1. Builds the CasADi model of ``problems/paper_4deg.yaml`` and the independent
-   numpy model (``benchmarks/numpy_model.py``) from the same parameter vector.
+   numpy model (``benchmarks/numpy_model/``) from the same parameter vector.
 2. Reference: scipy DOP853 at rtol = atol = 1e-13 on the numpy right-hand
    side (cross-checked against CVODES at 1e-13 on the CasADi one).
 3. For each method, the loosest tolerance (rtol = atol = tol) at which the
@@ -31,28 +31,25 @@ What it does:
    construction, code generation, gcc) are measured and reported separately.
 
 Methods: scipy ``solve_ivp`` RK45 and DOP853 on the numpy right-hand side
-(what a user would write); CasADi CVODES (BDF/Newton, the package default of
-``sepcasadi.runtime.simulate.make_integrator``; Adams/Newton; Adams/functional)
+(what a user would write); CasADi CVODES (BDF/Newton; Adams/Newton;
+Adams/functional, the package default with ``simulation.method: adams``)
 evaluated by CasADi's virtual machine; the same with the integrator's ``jit``
 option (CasADi generates and compiles its ``daeF`` / ``jacF``); and CVODES on
 an external library (C of the integrator's DAE ``oracle()`` and its Jacobian,
 ``gcc -O3 -shared -fPIC``, loaded with ``casadi.external``); and, where the
 package has it, ``simulation.compiled: true`` (the package's own generated and
-cached right-hand side with all first derivatives). The end-to-end
-``sepcasadi.runtime.simulate.simulate`` (integration + outputs + domain checks) is
-timed for information at the BDF tolerance.
+cached right-hand side with all first derivatives). Then one ``simulate``
+end to end (trajectory and clearance histories on the grid) against the
+scipy methods followed by numpy clearances: ``simulate_end_to_end.py``.
 """
 
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import math
 import os
-import platform
 import statistics
-import subprocess
 import sys
 import time
 from collections.abc import Callable
@@ -61,24 +58,24 @@ from pathlib import Path
 
 import casadi as ca
 import numpy as np
-import scipy
 from scipy.integrate import solve_ivp
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 
+from bench_support import build_external, find_tolerance, machine, time_methods  # noqa: E402,I001
 from numpy_model import N_STATE, NumpyModel  # noqa: E402
+from simulate_end_to_end import time_end_to_end  # noqa: E402
 
 from sepcasadi import names  # noqa: E402
 from sepcasadi.problem.loader import load_problem  # noqa: E402
-from sepcasadi.runtime.simulate import make_integrator, output_grid, simulate  # noqa: E402
+from sepcasadi.runtime.simulate import make_integrator, output_grid  # noqa: E402
 
 PROBLEM = ROOT / "problems" / "paper_4deg.yaml"
 RESULTS = HERE / "results" / "simulate.json"
 BUILD = HERE / "build"
 REF_TOL = 1e-13
-TOL_GRID = [10.0 ** (-k / 5) for k in range(15, 61)]  # 1e-3 .. 1e-12, 5 a decade
 
 Runner = Callable[[], np.ndarray]
 METRICS = {
@@ -205,9 +202,10 @@ def casadi_runner(s: Setup, F: ca.Function) -> tuple[Runner, Callable[[], dict]]
     return run, stats
 
 
+# every option explicit: the problem's own settings (simulation.method) must not leak in
 CVODES_VARIANTS = {
-    "BDF/Newton": {},
-    "Adams/Newton": {"linear_multistep_method": "adams"},
+    "BDF/Newton": {"linear_multistep_method": "bdf", "nonlinear_solver_iteration": "newton"},
+    "Adams/Newton": {"linear_multistep_method": "adams", "nonlinear_solver_iteration": "newton"},
     "Adams/functional": {"linear_multistep_method": "adams",
                          "nonlinear_solver_iteration": "functional"},
 }
@@ -233,48 +231,6 @@ def cvodes_vm(s: Setup, variant: str, extra: dict | None = None, compiled: bool 
     return make
 
 
-def build_external(s: Setup, use_cache: bool) -> tuple[ca.Function, dict]:
-    """C of the integrator's DAE oracle and its Jacobian, gcc -O3, casadi.external.
-
-    Returns the external DAE Function and the one-off times; the library is
-    cached in ``benchmarks/build/`` under the hash of its C source.
-    """
-    times = {}
-    t0 = time.perf_counter()
-    vm_sim = s.sim.model_copy(update={"compiled": False})
-    oracle = make_integrator(s.model, vm_sim, s.grid).oracle()
-    name = "sep_dae"
-    dae = ca.Function(name, [oracle.sx_in(i) for i in range(oracle.n_in())],
-                      oracle.call([oracle.sx_in(i) for i in range(oracle.n_in())]),
-                      oracle.name_in(), oracle.name_out())
-    BUILD.mkdir(exist_ok=True)
-    cg = ca.CodeGenerator(f"{name}.c", {"with_header": False})
-    cg.add(dae)
-    cg.add(dae.jacobian())
-    source = cg.dump()
-    times["codegen_s"] = time.perf_counter() - t0
-    digest = hashlib.sha256(source.encode()).hexdigest()[:16]
-    lib = BUILD / f"{name}_{digest}.so"
-    meta = lib.with_suffix(".json")
-    if use_cache and lib.exists() and meta.exists():
-        times["gcc_O3_s"] = json.loads(meta.read_text())["gcc_O3_s"]
-        times["gcc_cached"] = True
-    else:
-        c_file = BUILD / f"{name}_{digest}.c"
-        c_file.write_text(source)
-        t0 = time.perf_counter()
-        subprocess.run(["gcc", "-O3", "-shared", "-fPIC", str(c_file), "-o", str(lib)],
-                       check=True)
-        times["gcc_O3_s"] = time.perf_counter() - t0
-        times["gcc_cached"] = False
-        meta.write_text(json.dumps({"gcc_O3_s": times["gcc_O3_s"]}))
-        c_file.unlink()
-    t0 = time.perf_counter()
-    ext = ca.external(name, str(lib))
-    times["load_s"] = time.perf_counter() - t0
-    return ext, times
-
-
 def cvodes_external(s: Setup, ext: ca.Function, variant: str):
     """Factory: CVODES on the external (compiled) DAE."""
     def make(tol: float):
@@ -282,100 +238,6 @@ def cvodes_external(s: Setup, ext: ca.Function, variant: str):
                           cvodes_options(tol, variant))
         return casadi_runner(s, F)
     return make
-
-
-def find_tolerance(s: Setup, m: Method, verbose: bool = False) -> None:
-    """Loosest tolerance meeting the target (see module)."""
-    def trial(tol: float) -> tuple[bool, dict]:
-        run, _ = m.make(tol)
-        try:
-            err = s.errors(run())
-        except RuntimeError:
-            return False, {}
-        ok = s.meets_target(err)
-        if verbose:
-            print(f"    {m.name}: tol {tol:.3e} final {err['final_position_m']:.2e} m, "
-                  f"clearance {err['clearance_history_m']:.2e} m {'ok' if ok else '-'}")
-        return ok, err
-
-    results = [(tol, *trial(tol)) for tol in TOL_GRID]
-    chosen = None
-    for k in range(len(results) - 1, -1, -1):
-        if not results[k][1]:
-            break
-        chosen = k
-    if chosen is None:
-        raise RuntimeError(f"{m.name}: the target is not met at {TOL_GRID[-1]:g}")
-    tol_ok, _, err_ok = results[chosen]
-    m.tol, m.errors = tol_ok, err_ok
-
-
-def time_methods(methods: list[Method], rounds: int, min_round_s: float) -> None:
-    """Interleaved timing: every round runs every method for at least ``min_round_s``."""
-    for m in methods:
-        m.runner()  # warm-up (first-call allocations, page faults)
-    for _ in range(rounds):
-        for m in methods:
-            start = time.perf_counter()
-            while True:
-                t0 = time.perf_counter()
-                m.runner()
-                t1 = time.perf_counter()
-                m.times_s.append(t1 - t0)
-                if t1 - start >= min_round_s:
-                    break
-
-
-def time_end_to_end(s: Setup, by_name: dict, rounds: int) -> dict:
-    """``make_simulator`` end to end (integration and every output on the grid), compiled
-    and on the VM, at the tolerance of the matching integration-only method, interleaved
-    with the RK45 baseline. The baseline's clearance histories are not counted (the numpy
-    model has none): its time is a lower bound, so the ratios are lower bounds too."""
-    from sepcasadi.runtime.simulate import make_simulator
-
-    rk45 = by_name["scipy RK45, numpy rhs"]
-    runs = {"RK45 integration only (baseline lower bound)": rk45.runner}
-    for label, source, compiled in (("simulate end to end, compiled", "CVODES Adams/functional, "
-                                     "simulation.compiled", True),
-                                    ("simulate end to end, VM", "CVODES Adams/functional, "
-                                     "CasADi VM", False)):
-        if source not in by_name:
-            continue
-        tol = by_name[source].tol
-        sim = s.sim.model_copy(update={"rtol": tol, "atol": tol, "method": "adams",
-                                       "compiled": compiled})
-        simulator = make_simulator(s.model, sim)
-        simulator(s.p)
-        runs[f"{label} (tol {tol:.2e})"] = lambda f=simulator: f(s.p)
-    times: dict[str, list[float]] = {k: [] for k in runs}
-    for _ in range(max(rounds, 5)):
-        for k, f in runs.items():
-            for _ in range(5 if "RK45" in k else 40):
-                t0 = time.perf_counter()
-                f()
-                times[k].append(time.perf_counter() - t0)
-    med = {k: statistics.median(v) for k, v in times.items()}
-    base = med["RK45 integration only (baseline lower bound)"]
-    print("\nend to end (integration + every output on the grid):")
-    for k, v in med.items():
-        print(f"  {k:62s} {v * 1e3:9.3f} ms   x{base / v:7.1f} vs RK45")
-    return {k: {"time_ms": round(v * 1e3, 4), "speedup_vs_rk45": round(base / v, 2)}
-            for k, v in med.items()}
-
-
-def machine() -> dict:
-    """What the numbers were measured on."""
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(),
-            "numpy": np.__version__, "scipy": scipy.__version__, "casadi": ca.__version__,
-            "load_average_at_start": os.getloadavg()[0]}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -387,7 +249,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="final CG positions, clearance histories, or both (default)")
     ap.add_argument("--rounds", type=int, default=7, help="interleaved timing rounds")
     ap.add_argument("--quick", action="store_true",
-                    help="3 rounds, no compiled variants (no gcc, no jit)")
+                    help="3 rounds; no jit and no external library (the package's cached "
+                         "compiled path stays)")
     ap.add_argument("--no-cache", action="store_true", help="recompile the external library")
     ap.add_argument("--out", type=Path, default=RESULTS, help="JSON output file")
     ap.add_argument("--verbose", action="store_true", help="print every tolerance tried")
@@ -413,20 +276,22 @@ def main(argv: list[str] | None = None) -> int:
                 "jit": True, "compiler": "shell",
                 "jit_options": {"flags": ["-O3"], "verbose": False}}),
                 tol_from=f"CVODES {v}, CasADi VM"))
-        ext, ext_times = build_external(s, use_cache=not args.no_cache)
+        ext, ext_times = build_external(s, use_cache=not args.no_cache, build=BUILD)
         s.one_off.update({f"external_{k}": v for k, v in ext_times.items()})
         for v in CVODES_VARIANTS:
             methods.append(Method(f"CVODES {v}, external C", cvodes_external(s, ext, v)))
-        if "compiled" in type(s.sim).model_fields:
-            t0 = time.perf_counter()
-            try:
-                cvodes_vm(s, "BDF/Newton", compiled=True)(1e-8)
-                s.one_off["sepcasadi_compiled_make_integrator_s"] = time.perf_counter() - t0
-                for v in ("BDF/Newton", "Adams/functional"):
-                    methods.append(Method(f"CVODES {v}, simulation.compiled",
-                                          cvodes_vm(s, v, compiled=True)))
-            except Exception as exc:  # the package path is optional here
-                print(f"  simulation.compiled skipped: {exc}")
+    # the package's own compiled path (cached on disk; the same states as the VM's, so
+    # the VM row's tolerance); in --quick too (no compile once the cache is warm)
+    t0 = time.perf_counter()
+    try:
+        cvodes_vm(s, "BDF/Newton", compiled=True)(1e-8)
+        s.one_off["sepcasadi_compiled_make_integrator_s"] = time.perf_counter() - t0
+        for v in ("BDF/Newton", "Adams/functional"):
+            methods.append(Method(f"CVODES {v}, simulation.compiled",
+                                  cvodes_vm(s, v, compiled=True),
+                                  tol_from=f"CVODES {v}, CasADi VM"))
+    except Exception as exc:  # the package path is optional here
+        print(f"  simulation.compiled skipped: {exc}")
 
     by_name = {m.name: m for m in methods}
     for m in methods:
@@ -446,17 +311,6 @@ def main(argv: list[str] | None = None) -> int:
 
     time_methods(methods, rounds, min_round_s=0.2)
     end_to_end = time_end_to_end(s, by_name, rounds)
-
-    # For information: the package's end-to-end call at the BDF tolerance.
-    bdf = by_name["CVODES BDF/Newton, CasADi VM"]
-    sim_bdf = s.sim.model_copy(update={"rtol": bdf.tol, "atol": bdf.tol, "compiled": False})
-    F_bdf = make_integrator(s.model, sim_bdf, s.grid)
-    simulate(s.model, s.p, sim_bdf, F_bdf)
-    t_sim = []
-    for _ in range(max(20, 5 * rounds)):
-        t0 = time.perf_counter()
-        simulate(s.model, s.p, sim_bdf, F_bdf)
-        t_sim.append(time.perf_counter() - t0)
 
     med = {m.name: statistics.median(m.times_s) for m in methods}
     t_rk45, t_dop = med["scipy RK45, numpy rhs"], med["scipy DOP853, numpy rhs"]
@@ -491,8 +345,6 @@ def main(argv: list[str] | None = None) -> int:
               f"{r['clearance_history_error_m']:8.1e} {r['rhs_evaluations']:6d} "
               f"{r['time_ms']:9.3f} {r['speedup_vs_rk45']:8.1f} {r['speedup_vs_dop853']:8.1f} "
               f"{r['build_s']:8.3f}")
-    print(f"{'simulate() end-to-end, BDF (info)':46s} {bdf.tol:8.1e} {'':8s} {'':8s} {'':6s} "
-          f"{statistics.median(t_sim) * 1e3:9.3f}")
     print("one-off costs [s]: " + ", ".join(
         f"{k} {v:.3g}" if isinstance(v, float) else f"{k} {v}" for k, v in s.one_off.items()))
 
@@ -508,10 +360,9 @@ def main(argv: list[str] | None = None) -> int:
         "reference": f"scipy DOP853, numpy rhs, rtol=atol={REF_TOL:g}",
         "reference_cross_check_cvodes_m": float(f"{cross_check:.3e}"),
         "speedup": "time of RK45 (or DOP853) / time of the method",
-        "machine": machine_info,
+        "machine": {**machine_info, "load_average_at_end": os.getloadavg()[0]},
         "date": time.strftime("%Y-%m-%d"),
         "methods": rows,
-        "simulate_end_to_end_bdf_ms": round(statistics.median(t_sim) * 1e3, 4),
         "end_to_end": end_to_end,
         "one_off_s": {k: (round(v, 3) if isinstance(v, float) else v)
                       for k, v in s.one_off.items()},

@@ -35,7 +35,12 @@ cache): plain ``f(t, x, p)`` for :func:`~sepcasadi.runtime.simulate.simulate`,
 and time-scaled ``(tau, x, [p, t_end]) -> t_end f(tau t_end, x, p)`` for the
 :class:`~sepcasadi.runtime.evaluator.Evaluator` (one integrator serves every
 end time). Outputs (:func:`compiled_outputs`): chosen rows of the model's
-outputs ``(t, x, p) -> y[rows]`` with forward and reverse derivatives.
+outputs ``(t, x, p) -> y[rows]`` with forward and reverse derivatives. The
+output map (:func:`compiled_output_map`): every output at all ``n`` grid
+times in one C call, values only, what ``simulate`` evaluates; its source
+has CasADi's ``fmin``/``fmax`` helpers written as selections (gcc otherwise
+calls the C library ~2,000 times a time point), and the point function's
+common subexpressions merged (:func:`casadi.cse`), both with the same values.
 
 Cache. Libraries are built and cached by
 :func:`~sepcasadi.runtime.compiler.cached_library` (keyed by the C sources).
@@ -74,6 +79,7 @@ from sepcasadi.runtime.compiler import (
 DAE_NAME = "sepcasadi_dae"
 SCALED_DAE_NAME = "sepcasadi_scaled_dae"
 OUTPUTS_NAME = "sepcasadi_outputs"
+OUTPUT_MAP_NAME = "sepcasadi_output_map"
 RARE_OPT = "-O0"  # rarely evaluated functions: no measured loss, compiles 2-5x faster
 
 
@@ -82,6 +88,8 @@ def dae_function(model: Model, scaled: bool = False) -> ca.Function:
 
     ``scaled``: time scaled to ``tau in [0, 1]``, the end time ``t_end`` the
     last entry of the parameter: ``(tau, x, [p, t_end]) -> t_end f(tau t_end, x, p)``.
+    Common subexpressions are merged (:func:`casadi.cse`: the same values,
+    7 % fewer operations and 5 % less integration time on the paper problem).
     """
     nx, n_p = model.f.size1_in(1), model.f.size1_in(2)
     t, x, p = ca.SX.sym("t"), ca.SX.sym("x", nx), ca.SX.sym("p", n_p)
@@ -92,7 +100,7 @@ def dae_function(model: Model, scaled: bool = False) -> ca.Function:
         ode, par, name = t_end * model.f(t * t_end, x, p), ca.vertcat(p, t_end), SCALED_DAE_NAME
     else:
         ode, par, name = model.f(t, x, p), p, DAE_NAME
-    return ca.Function(name, [t, x, z, par, u], [ode, empty, empty, empty],
+    return ca.Function(name, [t, x, z, par, u], [ca.cse(ode), empty, empty, empty],
                        ["t", "x", "z", "p", "u"], ["ode", "alg", "quad", "zero"])
 
 
@@ -102,6 +110,45 @@ def output_rows_function(model: Model, rows: Sequence[int]) -> ca.Function:
     t, x, p = ca.SX.sym("t"), ca.SX.sym("x", nx), ca.SX.sym("p", n_p)
     return ca.Function(OUTPUTS_NAME, [t, x, p], [model.outputs(t, x, p)[list(rows)]],
                        ["t", "x", "p"], ["y"])
+
+
+def output_map_function(model: Model, n: int) -> ca.Function:
+    """``(t (1, n), X (nx, n), p) -> Y (ny, n)``: every output at ``n`` times in one call.
+
+    Values only (no derivatives): what :func:`~sepcasadi.runtime.simulate.simulate`
+    evaluates on its output grid. The point function's expression graph has
+    its common subexpressions merged (:func:`casadi.cse`: the same
+    operations on the same operands, so the same values; 15 % fewer
+    operations on the paper problem); ``p`` is shared by every time, not
+    repeated.
+    """
+    nx, n_p = model.f.size1_in(1), model.f.size1_in(2)
+    t, x, p = ca.SX.sym("t"), ca.SX.sym("x", nx), ca.SX.sym("p", n_p)
+    point = ca.Function(OUTPUTS_NAME, [t, x, p], [ca.cse(model.outputs(t, x, p))],
+                        ["t", "x", "p"], ["y"])
+    mapped = point.map("outputs_on_grid", "serial", n, [2], [])
+    T, X, P = ca.MX.sym("t", 1, n), ca.MX.sym("x", nx, n), ca.MX.sym("p", n_p)
+    return ca.Function(OUTPUT_MAP_NAME, [T, X, P], [mapped(T, X, P)], ["t", "x", "p"], ["y"])
+
+
+#: C99 fmin/fmax, which gcc calls as library functions (~2,000 calls a time on the paper
+#: problem), written as selections with the same results (NaN operands included)
+_INLINE_MIN_MAX = (("return fmin(x, y);", "return (y != y || x < y) ? x : y;"),
+                   ("return fmax(x, y);", "return (y != y || x > y) ? x : y;"))
+
+
+def output_map_sources(fun: ca.Function) -> dict[str, tuple[str, str]]:
+    """C source of a mapped outputs Function (values only), fmin/fmax inlined.
+
+    -O1: with the selections inlined -O2 measured no faster (4.4 ms both)
+    and compiles 35 % slower.
+    """
+    text = _dump([fun], "output_map.c")
+    for old, new in _INLINE_MIN_MAX:
+        if old not in text:
+            raise CompileError(f"generated C has no {old!r}: CasADi's helpers changed")
+        text = text.replace(old, new)
+    return {"output_map.c": (text, LARGE_OPT)}
 
 
 def _dump(fns: list[ca.Function], name: str) -> str:
@@ -159,14 +206,27 @@ def compiled_dae(model: Model, compiler: Compiler | None = None) -> ca.Function:
 
 
 def _library(stem: str, fun: ca.Function,
-             sources: Callable[[], dict[str, tuple[str, str]]]) -> Path:
-    """The compiled library of ``fun``, looked up under the cheap key first (see module)."""
+             sources: Callable[[], dict[str, tuple[str, str]]],
+             generators: Sequence[Callable] = ()) -> Path:
+    """The compiled library of ``fun``, looked up under the cheap key first (see module).
+
+    ``generators``: the functions that write its sources (their text is part
+    of the key); default :func:`dae_sources` and :func:`output_sources`.
+    """
+    return _keyed_library(stem, fun.serialize(), sources,
+                          generators or (dae_sources, output_sources))
+
+
+def _keyed_library(stem: str, fingerprint: str,
+                   sources: Callable[[], dict[str, tuple[str, str]]],
+                   generators: Sequence[Callable]) -> Path:
+    """:func:`_library` keyed on ``fingerprint`` (a serialised Function) instead."""
     compiler = require_compiler()
     h = hashlib.sha256()
     for part in (compiler.path, compiler.version, " ".join(BASE_FLAGS), ca.__version__, stem,
-                 inspect.getsource(dae_sources), inspect.getsource(output_sources)):
+                 *(inspect.getsource(g) for g in generators)):
         h.update(f"{part}\n".encode())
-    h.update(fun.serialize().encode())
+    h.update(fingerprint.encode())
     return aliased_library(f"{stem}-fn", h.hexdigest(),
                            lambda: cached_library(compiler, stem, sources())[0])
 
@@ -205,6 +265,26 @@ def compiled_outputs(model: Model, rows: Sequence[int] | None = None) -> ca.Func
     rows = range(len(model.output_table.names)) if rows is None else rows
     out = output_rows_function(model, rows)
     return ca.external(OUTPUTS_NAME, str(_library("outputs", out, lambda: output_sources(out))))
+
+
+def compiled_output_map(model: Model, n: int) -> ca.Function:
+    """:func:`output_map_function` loaded from compiled C (compiled on a cache miss).
+
+    One C call evaluates every output at the ``n`` times (paper problem, 301
+    times: see ``benchmarks/README.md``; a few seconds to compile, once).
+
+    Raises
+    ------
+    CompileError
+        No compiler, or compiling failed.
+    """
+    def sources() -> dict[str, tuple[str, str]]:
+        return output_map_sources(output_map_function(model, n))
+
+    # keyed on the model's outputs and n (the map is built only on a miss)
+    lib = _keyed_library(f"output_map{n}", model.outputs.serialize(), sources,
+                         (output_map_function, output_map_sources, _dump))
+    return ca.external(OUTPUT_MAP_NAME, str(lib))
 
 
 def compiled_backend(model: Model, rows: Sequence[int]) -> CompiledBackend:
