@@ -43,7 +43,7 @@ from sepcasadi.model.model import Model
 from sepcasadi.problem.schema import Problem
 from sepcasadi.runtime.hazard import HazardEvaluator, hazard_metric
 from sepcasadi.runtime.progress import SILENT, Progress
-from sepcasadi.runtime.simulate import Trajectory, make_integrator, output_grid, simulate
+from sepcasadi.runtime.simulate import Trajectory, make_simulator
 
 CASES = ("nominal", "adverse")
 COEFFICIENTS = ("C_YM", "C_S")
@@ -153,7 +153,7 @@ class _Runner:
     def __init__(self, problem: Problem, model: Model, options: CriticalSlopeOptions) -> None:
         self.problem, self.model, self.options = problem, model, options
         self.base = model.params.nominal()
-        self.integ = make_integrator(model, problem.simulation, output_grid(problem.simulation))
+        self.simulator = make_simulator(model, problem.simulation)
         self.notes: list[str] = []
         self.hazard = HazardEvaluator.of(model, problem.simulation.n_output)
 
@@ -165,7 +165,7 @@ class _Runner:
         return p
 
     def run(self, p: np.ndarray) -> Trajectory:
-        return simulate(self.model, p, self.problem.simulation, integrator=self.integ)
+        return self.simulator(p)
 
     def metric(self, coefficient: str, slope: float, case: str) -> float:
         try:

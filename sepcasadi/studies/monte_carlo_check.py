@@ -18,7 +18,7 @@ import numpy as np
 from sepcasadi.errors import IntegrationError
 from sepcasadi.problem.schema import Simulation
 from sepcasadi.runtime.hazard import HazardEvaluator, hazard_metric
-from sepcasadi.runtime.simulate import make_integrator, output_grid, simulate
+from sepcasadi.runtime.simulate import make_simulator, output_grid
 from sepcasadi.studies.monte_carlo_eval import ChunkResult, SampleEvaluator
 
 #: The accuracy a batch sample's clearance must keep against the accurate re-run [m].
@@ -59,7 +59,7 @@ def accurate_clearances(ev: SampleEvaluator, values: np.ndarray
     NaN (and False) where the integration fails.
     """
     sim = reference_simulation(ev.problem.simulation)
-    integ = make_integrator(ev.model, sim)
+    run = make_simulator(ev.model, sim)
     hz = HazardEvaluator.of(ev.model, len(output_grid(sim)))
     ns = len(ev.model.strapon_names)
     c, t = np.full((len(values), ns), np.nan), np.full((len(values), ns), np.nan)
@@ -68,7 +68,7 @@ def accurate_clearances(ev: SampleEvaluator, values: np.ndarray
         p = ev.model.params.nominal()
         p[list(ev.plan.indices)] = row
         try:
-            h = hazard_metric(simulate(ev.model, p, sim, integ), hz)
+            h = hazard_metric(run(p), hz)
         except IntegrationError:
             continue
         c[r] = [b.min_clearance_m for b in h.bodies]

@@ -64,7 +64,7 @@ from sepcasadi.runtime.metrics import Metric, MetricValue, window_metric
 from sepcasadi.runtime.output_names import all_clearances, clearance_labels
 from sepcasadi.runtime.progress import SILENT, Progress
 from sepcasadi.runtime.settings import IntegratorSettings, use_compiled
-from sepcasadi.runtime.simulate import Trajectory, make_integrator, output_grid, simulate
+from sepcasadi.runtime.simulate import Simulator, Trajectory, make_simulator, output_grid
 from sepcasadi.solvers.box import MAX_CORNER_DIMENSION, UncertainBox, uncertainty_box
 from sepcasadi.solvers.entries import entry_family
 from sepcasadi.solvers.formulation import EntryFamily, WorstCaseNLP, build_worst_case_nlp
@@ -273,20 +273,17 @@ def _compare(best: float, v_heur: float, checks: tuple[PointCheck, PointCheck],
                                f"{name}'s {worst:.7f} m; not reported")
 
 
-def _resimulate(model: Model, p: np.ndarray, sim: Simulation, what: str,
-                integrator: object) -> Trajectory:
+def _resimulate(p: np.ndarray, what: str, simulator: Simulator) -> Trajectory:
     try:
-        return simulate(model, p, sim, integrator)
+        return simulator(p)
     except IntegrationError as exc:
         raise NumericalFailure(f"re-simulation of the {what}: {exc}") from None
 
 
 def _verify(setup: SearchSetup, search: SearchResult, tolerance: float,
-            accurate: tuple[Simulation, object]) -> tuple[Trajectory, MetricValue]:
+            accurate: tuple[Simulation, Simulator]) -> tuple[Trajectory, MetricValue]:
     """The worst case re-simulated at tight tolerance, and its metric (must match the search)."""
-    sim, integ = accurate
-    traj = _resimulate(setup.model, setup.evaluator.p_of(search.best.theta), sim, "worst case",
-                       integ)
+    traj = _resimulate(setup.evaluator.p_of(search.best.theta), "worst case", accurate[1])
     verified = setup.metric.evaluate(traj)
     if abs(verified.value - search.best.value) > tolerance:
         raise NumericalFailure(f"worst case: accurate re-simulation gives {verified.value:.7f} m,"
@@ -295,21 +292,20 @@ def _verify(setup: SearchSetup, search: SearchResult, tolerance: float,
     return traj, verified
 
 
-def _cases(setup: SearchSetup, sim_acc: Simulation, integ: object,
+def _cases(setup: SearchSetup, simulator: Simulator,
            points: dict[str, np.ndarray]) -> dict[str, tuple[Trajectory, HazardMetric]]:
     """Accurate runs of the named points and their hazard metric (reported values)."""
     hev = HazardEvaluator.of(setup.model, len(setup.evaluator.grid))
     out = {}
     for key, theta in points.items():
-        traj = _resimulate(setup.model, setup.evaluator.p_of(theta), sim_acc, f"{key} case",
-                           integ)
+        traj = _resimulate(setup.evaluator.p_of(theta), f"{key} case", simulator)
         out[key] = (traj, hazard_metric(traj, hev))
     return out
 
 
 def _margin(problem: Problem, setup: SearchSetup, opts: WorstCaseOptions,
             theta_h: np.ndarray, search: SearchResult, nominal: Trajectory,
-            acc: tuple[Simulation, object], progress: Progress):
+            acc: tuple[Simulation, Simulator], progress: Progress):
     """The margin by continuation on the all-strap-on ``min_clearance_m`` family."""
     ev, box = setup.evaluator, setup.box
     same = opts.objective == "min_clearance_m" and opts.strapon is None
@@ -335,7 +331,7 @@ def run_worst_case(problem: Problem, options: WorstCaseOptions | None = None,
     box, ev, model = setup.box, setup.evaluator, setup.model
     sim_acc = accurate_simulation(problem.simulation)
     try:
-        acc = (sim_acc, make_integrator(model, sim_acc))
+        acc = (sim_acc, make_simulator(model, sim_acc))
     except IntegrationError as exc:
         raise NumericalFailure(str(exc)) from None
     accurate = ev.with_settings(IntegratorSettings.accurate(problem.simulation))
@@ -355,7 +351,7 @@ def run_worst_case(problem: Problem, options: WorstCaseOptions | None = None,
 
     tic = time.perf_counter()
     traj_w, verified = _verify(setup, search, opts.verify_tolerance, acc)
-    cases = _cases(setup, sim_acc, acc[1], {"nominal": box.nominal, "heuristic": theta_h})
+    cases = _cases(setup, acc[1], {"nominal": box.nominal, "heuristic": theta_h})
     cases["worst"] = (traj_w, hazard_metric(traj_w))
     sens_w = _sensitivity(accurate, setup, search.best.theta)
     clock["verify_s"] = time.perf_counter() - tic
@@ -363,7 +359,7 @@ def run_worst_case(problem: Problem, options: WorstCaseOptions | None = None,
     tic = time.perf_counter()
     margin = (_margin(problem, setup, opts, theta_h, search, cases["nominal"][0], acc, progress)
               if opts.margin and "aero" in box.kinds else None)
-    ends = margin_ends(margin, ev, *acc) if margin else ()
+    ends = margin_ends(margin, ev, acc[1]) if margin else ()
     clock["margin_s"] = time.perf_counter() - tic
 
     validity, warnings = case_checks(cases, ends, beta_limits(problem), search,

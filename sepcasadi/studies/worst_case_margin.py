@@ -23,7 +23,7 @@ from sepcasadi.problem.schema import Problem, Simulation
 from sepcasadi.runtime.evaluator import Evaluator
 from sepcasadi.runtime.hazard import hazard_metric
 from sepcasadi.runtime.progress import Progress
-from sepcasadi.runtime.simulate import simulate
+from sepcasadi.runtime.simulate import Simulator
 from sepcasadi.solvers.box import UncertainBox
 from sepcasadi.solvers.continuation import ContinuationMargin, Probe, continuation_margin
 from sepcasadi.solvers.formulation import EntryFamily, WorstCaseNLP
@@ -41,7 +41,7 @@ class MarginProber:
     box: UncertainBox
     direction: np.ndarray  # heuristic sign pattern of the aero entries
     opts: WorstCaseOptions
-    accurate: tuple[Simulation, object] | None = None  # None: no re-simulation (toys)
+    accurate: tuple[Simulation, Simulator] | None = None  # None: no re-simulation (toys)
     ev: Evaluator | None = None
     pool: list[tuple[float, np.ndarray]] = field(default_factory=list)  # (s, theta)
 
@@ -85,9 +85,8 @@ class MarginProber:
                           best.value, self.family.labels[best.entry], best.value,
                           "collision" if collision else "")
         if not collision and self.accurate is not None and self.ev is not None:
-            sim, integrator = self.accurate
             try:
-                simulate(self.ev.model, self.ev.p_of(best.theta), sim, integrator)
+                self.accurate[1](self.ev.p_of(best.theta))
             except IntegrationError as exc:
                 step = MarginStep(s, best.value, best.theta, True, step.converged,
                                   f"{note}; its re-simulation failed: {exc}",
@@ -98,7 +97,7 @@ class MarginProber:
 def margin_of(problem: Problem, ev: Evaluator, box: UncertainBox, opts: WorstCaseOptions,
               search: tuple[EntryFamily, WorstCaseNLP, np.ndarray],
               start: tuple[float, np.ndarray, SearchResult],
-              accurate: tuple[Simulation, object], progress: Progress) -> ContinuationMargin:
+              accurate: tuple[Simulation, Simulator], progress: Progress) -> ContinuationMargin:
     """The margin by continuation (module docstring).
 
     ``search`` is the all-strap-on hazard family, its NLP and the heuristic
@@ -122,15 +121,15 @@ def margin_of(problem: Problem, ev: Evaluator, box: UncertainBox, opts: WorstCas
                                progress=progress, start=first)
 
 
-def margin_ends(margin: ContinuationMargin, ev: Evaluator, sim: Simulation,
-                integrator: object) -> tuple[MarginEnd, ...]:
+def margin_ends(margin: ContinuationMargin, ev: Evaluator,
+                simulator: Simulator) -> tuple[MarginEnd, ...]:
     """Both ends of the bracket re-simulated at tight tolerance (a failure is noted)."""
     ends = []
     for key, step in (("at_margin", margin.at_margin), ("at_collision", margin.at_collision)):
         if step is None or step.theta.size == 0:
             continue
         try:
-            traj = simulate(ev.model, ev.p_of(step.theta), sim, integrator)
+            traj = simulator(ev.p_of(step.theta))
             ends.append(MarginEnd(key, step, traj, hazard=hazard_metric(traj)))
         except IntegrationError as exc:
             ends.append(MarginEnd(key, step, None, str(exc)))
