@@ -238,3 +238,25 @@ def test_grid_metric_through_the_evaluator(moment, name, step):
     fd = (ev.metric_gradient(metric, np.array([x0 + step]))[0].value
           - ev.metric_gradient(metric, np.array([x0 - step]))[0].value) / (2 * step)
     assert float(grad[0]) == pytest.approx(fd, rel=1e-4) and abs(grad[0] * x0) > 1e-6
+
+
+def test_contact_in_a_dip_between_coarse_samples_is_found():
+    """A brief contact that every sample of a coarse grid misses is still found.
+
+    The re-approach case with a slightly stronger nose-in moment dips ~16 mm
+    into the core for ~30 ms; on a 50 ms output grid every sample after
+    release is clear, so only the refinement between samples can see it. The
+    reference is the chord zero and the minimum of a 0.5 ms grid's samples.
+    """
+    moment = f"{MOMENT}=-8500.0"
+    coarse = _run("hazard_reapproach.yaml", moment, "simulation.n_output=25")[2]
+    dense = _run("hazard_reapproach.yaml", moment, "simulation.n_output=2401")[2]
+    c_coarse = coarse[names.clearance(S)]
+    assert np.all(c_coarse[1:] > 0), "precondition: the coarse samples must miss the contact"
+    t, c = dense.t, dense[names.clearance(S)]
+    k = int(np.argmax(c <= 0))
+    assert k > 0
+    h = hazard_metric(coarse).body(S)
+    assert h.collision
+    assert h.t_first_contact_s == pytest.approx(_zero(t, c, k), abs=1e-5)
+    assert h.min_clearance_m == pytest.approx(float(c.min()), abs=1e-5)
