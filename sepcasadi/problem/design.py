@@ -7,7 +7,8 @@ shell-style patterns over the parameter names (problem-file paths:
 the hazard metric's ``min_clearance_m`` (every strap-on, every scenario of
 the uncertainty box), optionally its ``clearance_at_clear_m``, and each
 spring's peak force ``stiffness * compression`` (the force at t = 0, the
-largest of a linear spring). Objectives:
+largest of a linear spring) and, if given, each strap-on's tip-off rate
+``max_tipoff_rate_deg_s`` (below). Objectives:
 
 - ``energy``: least total stored spring energy ``sum k delta^2 / 2`` (every
   spring of the model, designed or not), subject to the requirements;
@@ -15,6 +16,27 @@ largest of a linear spring). Objectives:
 - ``max_margin``: the largest worst-case ``min_clearance_m`` within the
   ``budget`` (stored energy or peak force), subject to the other
   requirements.
+
+Tip-off rate. What a separation analyst limits: the angular rate the
+separation system leaves the strap-on with, relative to the core, at the
+moment the system stops acting on it. Here: the rate of its opening angle
+(``<strapon>.opening_angle``: its axis from the core's in the separation
+plane through the core axis and the strap-on, positive nose out), i.e. the
+component of its angular velocity relative to the core about the normal
+of that plane, at the end of its spring stroke (``t_release_s`` of the
+hazard metric, the last spring out of contact). The requirement bounds its
+magnitude, nose out or nose in: ``|d(opening_angle)/dt (t_release)| <=
+max_tipoff_rate_deg_s``. This is the component the upper/lower split of
+the springs (stiffness or station) sets; the norm of the whole relative
+angular velocity (roll and out-of-plane included) is reported beside it.
+
+Stations. A variable with ``shift: true`` adds its value [m] to each
+parameter it matches (their problem-file values differ: a spring's
+station on the strap-on and its point on the core); matching the ``[0]``
+components of a group's ``strapon_point_S`` and ``core_point_C`` moves
+those springs along the axis, both ends together. Patterns are matched
+against the parameter names and against their problem-file paths
+(``strapons.*.springs.[01].strapon_point_S.0``: no bracket to escape).
 
 Names are checked against the model's parameter table when the study is
 built (the names are not known before the model is).
@@ -42,6 +64,8 @@ class DesignVariable(Strict):
         description="shell-style patterns (fnmatch) over model parameter names")
     low: float
     high: float
+    shift: bool = Field(False, description="the variable is added to each matched parameter's "
+                        "problem-file value (stations); false: it is their value")
 
     @model_validator(mode="after")
     def _ordered(self) -> DesignVariable:
@@ -58,6 +82,9 @@ class Requirements(Strict):
         None, description="[m] required clearance when each strap-on is clear of the core")
     peak_spring_force: Annotated[float, Field(gt=0)] | None = Field(
         None, description="[N] structural limit of each spring's force (k * compression)")
+    max_tipoff_rate_deg_s: Annotated[float, Field(gt=0)] | None = Field(
+        None, description="[deg/s] limit of each strap-on's tip-off rate: |rate of its "
+        "opening angle| at the end of its spring stroke (module docstring)")
 
 
 class Budget(Strict):

@@ -26,6 +26,9 @@ def _assessment(a: Assessment, box_names: tuple[str, ...]) -> dict[str, Any]:
             "worst_min_clearance_m": a.worst_hazard.min_clearance_m,
             "worst_search_min_clearance_m": a.worst_search_value,
             "worst_case": dict(zip(box_names, a.worst_theta.tolist(), strict=True)),
+            "max_tipoff_rate_deg_s": float(np.degrees(a.max_tipoff_rate)),
+            "tipoff": {"nominal": [b.as_summary() for b in a.nominal_tipoff],
+                       "worst": [b.as_summary() for b in a.worst_tipoff]},
             "nominal": a.nominal_hazard.as_summary(), "worst": a.worst_hazard.as_summary()}
 
 
@@ -55,6 +58,8 @@ def summary_entries(r: DesignResult) -> dict[str, Any]:
         "worst_min_clearance_m": d.worst_hazard.min_clearance_m,
         "energy_J": d.energy,
         "peak_spring_force_N": d.peak_force,
+        "max_tipoff_rate_deg_s": float(np.degrees(d.max_tipoff_rate)),
+        "requirements": dict(r.requirements),
         "robust": r.robust,
         "scenarios": [dict(zip(r.box_names, np.asarray(w).tolist(), strict=True))
                       for w in r.scenarios],
@@ -70,6 +75,7 @@ def summary_entries(r: DesignResult) -> dict[str, Any]:
                          "energy_J": p.energy,
                          "nominal_min_clearance_m": p.nominal_min_clearance_m,
                          "worst_min_clearance_m": p.worst_min_clearance_m,
+                         "max_tipoff_rate_deg_s": p.max_tipoff_rate_deg_s,
                          "scenarios": p.n_scenarios, "optimal": p.optimal, "note": p.note}
                         for p in r.trade],
         "solver": dict(r.solver),
@@ -181,6 +187,7 @@ def console_design(result: DesignResult) -> list[str]:
              f"{d.nominal_hazard.min_clearance_m:.4f} m, worst case "
              f"{d.worst_hazard.min_clearance_m:.4f} m (verified at tight tolerance); "
              f"energy {d.energy:.1f} J, peak spring force {d.peak_force / 1e3:.1f} kN; "
+             f"largest tip-off rate {np.degrees(d.max_tipoff_rate):.3f} deg/s; "
              f"{len(result.scenarios)} scenario(s)"]
     if result.best_margin_m is not None:
         lines.append(f"  margin reached: {result.best_margin_m:.4f} m")

@@ -14,6 +14,9 @@ by hand) is needed. Entries outside a strap-on's interval are a large
 constant (never active); every clearance constraint is capped at
 ``CAP`` (scaled) so that their slacks stay of order one.
 
+With a tip-off limit ``L`` [rad/s] each strap-on's tip-off rate ``q(x, w_s)``
+(the clearance Function's third output) is bounded: ``-1 <= q / L <= 1``.
+
 Objectives (``kind``):
 
 - ``energy``: ``min E(x) / E_ref`` s.t. ``e >= r``, ``a >= r_clear``,
@@ -76,7 +79,7 @@ class DesignFunctions:
     Attributes
     ----------
     clearance
-        ``(x, w) -> (entries [m], at_clear [m])``, columns.
+        ``(x, w) -> (entries [m], at_clear [m][, tip-off rates [rad/s]])``, columns.
     energy
         ``x -> stored spring energy [J]``.
     forces
@@ -156,7 +159,8 @@ def build_design_nlp(fun: DesignFunctions, scenarios: np.ndarray, kind: str = "e
                      clear_required: float | None = None, force_limit: float | None = None,
                      budget_energy: float | None = None, budget_force: float | None = None,
                      energy_ref: float = 1.0, force_ref: float = 1.0,
-                     ipopt_options: dict[str, Any] | None = None) -> DesignNLP:
+                     ipopt_options: dict[str, Any] | None = None,
+                     tipoff_limit: float | None = None) -> DesignNLP:
     """Build (do not solve) the design NLP over ``scenarios`` (rows: points ``w``).
 
     Parameters
@@ -178,6 +182,9 @@ def build_design_nlp(fun: DesignFunctions, scenarios: np.ndarray, kind: str = "e
         Scales of the energy and force terms (e.g. the paper design's).
     ipopt_options
         Merged over :data:`DESIGN_IPOPT`.
+    tipoff_limit
+        [rad/s] limit of each strap-on's tip-off rate (None: none; the
+        clearance Function must then have its third output).
     """
     if kind not in KINDS:
         raise ValueError(f"kind must be one of {KINDS}, not {kind!r}")
@@ -196,11 +203,15 @@ def build_design_nlp(fun: DesignFunctions, scenarios: np.ndarray, kind: str = "e
         lbg.extend([lo] * expr.size1())
         ubg.extend([hi] * expr.size1())
 
+    if tipoff_limit is not None and fun.clearance.n_out() < 3:
+        raise ValueError("a tip-off limit needs the clearance Function's tip-off output")
     for w in np.atleast_2d(scenarios):
-        entries, at_clear = fun.clearance(x, ca.DM(w))
+        entries, at_clear, *rates = fun.clearance(x, ca.DM(w))
         add(ca.fmin((entries - floor) / LENGTH_SCALE, CAP), 0.0, np.inf)
         if clear_required is not None:
             add((at_clear - clear_required) / LENGTH_SCALE, 0.0, np.inf)
+        if tipoff_limit is not None:
+            add(rates[0] / tipoff_limit, -1.0, 1.0)
     forces = fun.forces(x)
     if force_limit is not None:
         add(forces / force_limit, -np.inf, 1.0)

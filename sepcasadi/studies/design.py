@@ -60,7 +60,8 @@ from sepcasadi.studies.design_result import (
     DesignResult,
     TradePoint,
 )
-from sepcasadi.studies.design_setup import DesignSetup, build_design
+from sepcasadi.studies.design_setup import TIPOFF_LENGTH, DesignSetup, build_design
+from sepcasadi.studies.design_tipoff import TipoffCheck
 from sepcasadi.studies.design_worst import worst_at
 
 __all__ = ["DesignOptions", "DesignResult", "run_design"]
@@ -90,6 +91,7 @@ class _Verifier:
         except IntegrationError as exc:
             raise NumericalFailure(str(exc)) from None
         self.hazard = HazardEvaluator.of(setup.model, problem.simulation.n_output)
+        self.tipoff = TipoffCheck(setup.model)
 
     def run(self, x: np.ndarray, w: np.ndarray, what: str):
         try:
@@ -106,7 +108,9 @@ class _Verifier:
         forces = np.array(su.functions.forces(x)).ravel()
         return Assessment(np.asarray(x, float).copy(), float(su.functions.energy(x)),
                           float(forces.max()), nominal, worst, h_nom, h_w,
-                          np.asarray(worst_theta, float).copy(), worst_value)
+                          np.asarray(worst_theta, float).copy(), worst_value,
+                          self.tipoff.at_release(nominal, h_nom),
+                          self.tipoff.at_release(worst, h_w))
 
 
 def _with_compiled(problem: Problem, compiled: bool | None) -> Problem:
@@ -121,7 +125,8 @@ def _best_margin(loop: Loop, scenarios: list[np.ndarray], x0: np.ndarray) -> Des
     d = loop.setup.design
     nlp = build_design_nlp(loop.setup.functions, np.array(scenarios), "max_margin",
                            d.requirements.clearance_at_clear_m,
-                           d.requirements.peak_spring_force, ipopt_options=loop.ipopt)
+                           d.requirements.peak_spring_force, ipopt_options=loop.ipopt,
+                           tipoff_limit=loop.tipoff_limit)
     return nlp.solve(x0)
 
 
@@ -134,6 +139,16 @@ def _verified(check: Assessment, target: float, r_clear: float | None) -> float:
         got = min(got, min(b.clearance_at_clear_m for h in hazards for b in h.bodies)
                   - r_clear + target)
     return got
+
+
+def _tipoff_excess(loop: Loop, check: Assessment) -> float:
+    """[rad/s] by how much the verified tip-off rate exceeds the limit beyond the
+    tolerance (the certificate's, in the shifted units of
+    :func:`~sepcasadi.studies.design_setup.worst_case_family`); 0 if within."""
+    lim = loop.setup.tipoff_limit
+    if lim is None:
+        return 0.0
+    return max(0.0, check.max_tipoff_rate - lim * (1.0 + loop.tolerance / TIPOFF_LENGTH))
 
 
 def _polished(loop: Loop, verifier: _Verifier, required: float, x0: np.ndarray,
@@ -150,9 +165,14 @@ def _polished(loop: Loop, verifier: _Verifier, required: float, x0: np.ndarray,
         check = verifier.assess(out.x, out.worst.theta, out.worst.value)
         target = out.margin if loop.kind == "max_margin" else required
         got = _verified(check, target, loop.setup.design.requirements.clearance_at_clear_m)
-        if got >= target - loop.tolerance:
+        excess = _tipoff_excess(loop, check)
+        if got >= target - loop.tolerance and excess == 0.0:
             return out, check
-        pad += target - got + loop.tolerance
+        if got < target - loop.tolerance:
+            pad += target - got + loop.tolerance
+        if excess > 0.0:  # the NLP's sampled rate fell short of the exact one
+            loop = replace(loop, tipoff_limit=loop.tipoff_limit - excess
+                           - loop.setup.tipoff_limit * loop.tolerance / TIPOFF_LENGTH)
         x0, scenarios, warm = out.x, list(out.scenarios), True
     else:
         out = LoopOutcome(False, "the verified margin stays below the requirement after "
@@ -177,7 +197,8 @@ def _trade(loop: Loop, verifier: _Verifier, margins, x0, scenarios,
                 check.worst_hazard.min_clearance_m if out.worst is not None else None,
                 len(out.scenarios),
                 out.reason + (f" (last NLP: {out.steps[-1].nlp_status})" if out.steps else ""),
-                bool(out.steps) and out.steps[-1].nlp_status in SUCCESS_STATUSES))
+                bool(out.steps) and out.steps[-1].nlp_status in SUCCESS_STATUSES,
+                float(np.degrees(check.max_tipoff_rate))))
             bar.update(1)
     finally:
         bar.close()
@@ -241,4 +262,5 @@ def run_design(problem: Problem, options: DesignOptions | None = None,
         box_names=setup.box.names, scenarios=tuple(out.scenarios),
         steps=tuple(out.steps), trade=trade, robust=bool(setup.box.names),
         search_settings=opts.search, verify_settings=IntegratorSettings.of(verifier.sim),
-        solver=MappingProxyType(loop.solver_info(out)), timings_s=MappingProxyType(clock))
+        solver=MappingProxyType(loop.solver_info(out)), timings_s=MappingProxyType(clock),
+        requirements=MappingProxyType(d.requirements.model_dump()))

@@ -15,7 +15,7 @@ from sepcasadi.runtime.progress import Progress
 from sepcasadi.solvers.box import UncertainBox
 from sepcasadi.solvers.design_nlp import DesignNLP, DesignSolution, build_design_nlp
 from sepcasadi.studies.design_result import DesignOptions, DesignStep
-from sepcasadi.studies.design_setup import DesignSetup
+from sepcasadi.studies.design_setup import TIPOFF_LENGTH, DesignSetup
 from sepcasadi.studies.design_worst import WorstAtDesign, WorstOptions, worst_at
 
 FEASIBLE_VIOLATION = 1e-6  # scaled constraint violation of an accepted NLP end point
@@ -55,6 +55,9 @@ class Loop:
     force_ref: float
     ipopt: dict | None
     progress: Progress
+    #: [rad/s] the NLP's tip-off limit: the requirement's, lowered by a verified
+    #: shortfall (:func:`sepcasadi.studies.design._polished`); None: no limit
+    tipoff_limit: float | None = None
 
     @classmethod
     def of(cls, setup: DesignSetup, opts: DesignOptions, progress: Progress) -> Loop:
@@ -64,7 +67,7 @@ class Loop:
         energy_ref = max(float(setup.functions.energy(mid)), 1e-12)
         force_ref = max(float(np.max(np.array(setup.functions.forces(mid)))), 1e-12)
         return cls(setup, d.objective, opts.tolerance, opts.worst, d.max_scenarios,
-                   energy_ref, force_ref, opts.ipopt, progress)
+                   energy_ref, force_ref, opts.ipopt, progress, setup.tipoff_limit)
 
     def build(self, scenarios: Sequence[np.ndarray], extra: dict | None = None) -> DesignNLP:
         """The design NLP over ``scenarios`` (``extra``: further IPOPT options)."""
@@ -75,7 +78,8 @@ class Loop:
             self.setup.functions, np.array(scenarios).reshape(len(scenarios), -1), self.kind,
             req.clearance_at_clear_m, req.peak_spring_force,
             budget.energy if budget else None, budget.peak_spring_force if budget else None,
-            self.energy_ref, self.force_ref, {**(self.ipopt or {}), **(extra or {})})
+            self.energy_ref, self.force_ref, {**(self.ipopt or {}), **(extra or {})},
+            self.tipoff_limit)
 
     def worst(self, x: np.ndarray, known: Sequence[np.ndarray],
               target: float) -> WorstAtDesign:
@@ -112,15 +116,21 @@ def _seen(w: np.ndarray, scenarios: Sequence[np.ndarray]) -> bool:
 def margin_at(loop: Loop, x: np.ndarray, scenarios: Sequence[np.ndarray],
               target: float) -> float:
     """Grid metric of design ``x``: its least entry over ``scenarios`` [m], the
-    clearance when clear shifted by ``target - clearance_at_clear_m`` if required."""
+    clearance when clear shifted by ``target - clearance_at_clear_m`` if required,
+    the tip-off rates shifted as in :func:`~sepcasadi.studies.design_setup.worst_case_family`
+    (against the NLP's limit) if limited."""
     fun = loop.setup.functions
     r_clear = loop.setup.design.requirements.clearance_at_clear_m
+    lim = loop.tipoff_limit
     worst = np.inf
     for w in scenarios:
-        entries, at_clear = (np.array(v).ravel() for v in fun.clearance(x, np.reshape(w, (-1, 1))))
+        entries, at_clear, rates = (np.array(v).ravel()
+                                    for v in fun.clearance(x, np.reshape(w, (-1, 1))))
         worst = min(worst, float(entries.min()))
         if r_clear is not None:
             worst = min(worst, float(at_clear.min()) - r_clear + target)
+        if lim is not None and rates.size:
+            worst = min(worst, target + (lim - float(np.abs(rates).max())) * TIPOFF_LENGTH / lim)
     return worst
 
 

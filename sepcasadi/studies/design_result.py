@@ -10,6 +10,7 @@ import numpy as np
 from sepcasadi.runtime.hazard import HazardMetric
 from sepcasadi.runtime.settings import IntegratorSettings
 from sepcasadi.runtime.simulate import Trajectory
+from sepcasadi.studies.design_tipoff import StraponTipoff
 from sepcasadi.studies.design_worst import WorstOptions
 
 
@@ -55,6 +56,14 @@ class Assessment:
     worst_hazard: HazardMetric
     worst_theta: np.ndarray
     worst_search_value: float | None  # [m] grid metric at the worst case (None: no box)
+    nominal_tipoff: tuple[StraponTipoff, ...] = ()  # at each strap-on's release
+    worst_tipoff: tuple[StraponTipoff, ...] = ()
+
+    @property
+    def max_tipoff_rate(self) -> float:
+        """[rad/s] the largest |tip-off rate|, nominal and worst case."""
+        return max((abs(b.rate_rad_s) for b in (*self.nominal_tipoff, *self.worst_tipoff)),
+                   default=0.0)
 
 
 @dataclass(frozen=True)
@@ -68,6 +77,7 @@ class TradePoint:
     nominal_min_clearance_m: float | None
     worst_min_clearance_m: float | None
     n_scenarios: int
+    max_tipoff_rate_deg_s: float | None = None  # verified, nominal and worst case
     note: str = ""
     optimal: bool = False  # the last design NLP converged (else feasible, not shown optimal)
 
@@ -105,3 +115,4 @@ class DesignResult:
     solver: Mapping[str, object]
     timings_s: Mapping[str, float]
     warnings: tuple[str, ...] = ()
+    requirements: Mapping[str, float | None] = field(default_factory=dict)  # as given

@@ -2,8 +2,10 @@
 worst-case search at a fixed design (nothing solved here).
 
 Parameters. The evaluator's free parameters are the designed model
-parameters followed by the uncertainty box's (``theta = [G x, w]``, ``G``
-the 0/1 map from design variables to the parameters they set), so one set
+parameters followed by the uncertainty box's (``theta = [G x + b, w]``,
+``G`` the 0/1 map from design variables to the parameters they set, ``b``
+the problem-file values of parameters set by a shift variable, zero
+elsewhere), so one set
 of integrator Functions serves every design and scenario; derivatives are
 CVODES' sensitivities in ``x`` (forward, ``len(x)`` directions) for the
 design NLP and in ``w`` (adjoint) for the worst-case search.
@@ -11,7 +13,8 @@ design NLP and in ``w`` (adjoint) for the worst-case search.
 The metric is the hazard metric's differentiable grid form
 (:mod:`sepcasadi.runtime.hazard_grid`): per strap-on the entries
 ``[c(t_release), c_k inside the interval, c(t_clear)]``; the metric is
-their minimum over every strap-on.
+their minimum over every strap-on. With a tip-off limit, each strap-on's
+tip-off rate from the same histories (:mod:`sepcasadi.studies.design_tipoff`).
 """
 
 from __future__ import annotations
@@ -33,8 +36,12 @@ from sepcasadi.runtime.simulate import output_grid
 from sepcasadi.solvers.box import UncertainBox
 from sepcasadi.solvers.design_nlp import DesignFunctions
 from sepcasadi.solvers.formulation import EntryFamily, structurally_constant
+from sepcasadi.studies.design_tipoff import grid_tipoff_function, opening_outputs
 
 SPRING_STIFFNESS = "strapons.*.springs.*.stiffness"
+#: [m] what a tip-off rate at twice its limit weighs in the worst-case family's
+#: entries (the NLP's LENGTH_SCALE: a unit of violation of either requirement)
+TIPOFF_LENGTH = 0.1
 
 
 @dataclass(frozen=True)
@@ -46,25 +53,32 @@ class DesignSetup:
     box: UncertainBox
     variables: tuple[str, ...]  # design variable names
     parameters: tuple[str, ...]  # designed model parameters
-    G: np.ndarray  # (len(parameters), len(variables)): parameters = G @ x
+    G: np.ndarray  # (len(parameters), len(variables)): parameters = G @ x + offset
+    offset: np.ndarray  # problem-file values of parameters of shift variables, else 0
     evaluator: Evaluator  # theta = [parameters, box.names]
     metric: GridHazardMetric
     functions: DesignFunctions
     springs: tuple[tuple[str, str], ...]  # (stiffness, compression) names of every spring
+    tipoff_limit: float | None = None  # [rad/s] the requirement (None: none)
+
+    def parameters_of(self, x: np.ndarray) -> np.ndarray:
+        """Values of the designed parameters at design ``x``."""
+        return self.G @ np.asarray(x, float) + self.offset
 
     def p_of(self, x: np.ndarray, w: np.ndarray | None = None) -> np.ndarray:
         """Full parameter vector at design ``x`` and scenario ``w`` (default nominal)."""
         w = self.box.nominal if w is None else w
-        return self.evaluator.p_of(np.concatenate([self.G @ np.asarray(x, float), w]))
+        return self.evaluator.p_of(np.concatenate([self.parameters_of(x), w]))
 
     def x_of(self, p: np.ndarray) -> np.ndarray:
         """The design variables of a parameter vector (each its group's mean)."""
         vals = np.asarray(p, float)[[self.model.params.index(n) for n in self.parameters]]
-        return (self.G.T @ vals) / self.G.sum(axis=0)
+        return (self.G.T @ (vals - self.offset)) / self.G.sum(axis=0)
 
     def assignment(self, x: np.ndarray) -> dict[str, float]:
         """Problem-file path -> value of every designed parameter (for ``--set``)."""
-        return {_path(n): float(v) for n, v in zip(self.parameters, self.G @ x, strict=True)}
+        return {_path(n): float(v)
+                for n, v in zip(self.parameters, self.parameters_of(x), strict=True)}
 
 
 def _path(name: str) -> str:
@@ -73,8 +87,9 @@ def _path(name: str) -> str:
 
 
 def resolve_variables(design: Design, model: Model,
-                      box: UncertainBox) -> tuple[tuple[str, ...], np.ndarray]:
-    """Designed parameters and the map ``G`` from the variables' patterns.
+                      box: UncertainBox) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+    """Designed parameters, the map ``G`` and the offset ``b`` from the variables' patterns
+    (each matched against a parameter's name and its problem-file path).
 
     Raises
     ------
@@ -86,7 +101,8 @@ def resolve_variables(design: Design, model: Model,
     owner: list[int] = []
     for i, var in enumerate(design.variables):
         for j, pattern in enumerate(var.parameters):
-            found = [n for n in model.params.names if fnmatch.fnmatchcase(n, pattern)]
+            found = [n for n in model.params.names
+                     if fnmatch.fnmatchcase(n, pattern) or fnmatch.fnmatchcase(_path(n), pattern)]
             key = f"design.variables.{i}.parameters.{j}"
             if not found:
                 raise ProblemError(f"{key}: no model parameter matches {pattern!r}")
@@ -102,7 +118,10 @@ def resolve_variables(design: Design, model: Model,
                 owner.append(i)
     G = np.zeros((len(params), len(design.variables)))
     G[np.arange(len(params)), owner] = 1.0
-    return tuple(params), G
+    nominal = model.params.nominal()
+    offset = np.array([float(nominal[model.params.index(n)]) if design.variables[i].shift
+                       else 0.0 for n, i in zip(params, owner, strict=True)])
+    return tuple(params), G, offset
 
 
 def _spring_pairs(model: Model) -> tuple[tuple[str, str], ...]:
@@ -110,16 +129,30 @@ def _spring_pairs(model: Model) -> tuple[tuple[str, str], ...]:
     return tuple((k, k[: -len("stiffness")] + "compression") for k in stiff)
 
 
-def _entries(metric: GridHazardMetric, grid: np.ndarray, Y: ca.MX) -> tuple[ca.MX, ca.MX]:
-    """Every strap-on's grid entries (stacked) and clearance when clear, from histories."""
+def _entries(metric: GridHazardMetric, grid: np.ndarray, Y: ca.MX,
+             tipoff: bool) -> tuple[ca.MX, ca.MX, ca.MX]:
+    """Every strap-on's grid entries (stacked), clearance when clear and (``tipoff``)
+    tip-off rate [rad/s], from histories: ``metric.outputs``, then (``tipoff``) the
+    opening angles, one per strap-on in ``metric.strapons`` order."""
     n = len(grid)
-    entries, at_clear = [], []
-    for i_c, i_s, i_m in metric.rows:
+    entries, at_clear, rates = [], [], []
+    rate_of = grid_tipoff_function(grid) if tipoff else None
+    for j, (i_c, i_s, i_m) in enumerate(metric.rows):
         s = Y[i_s, :].T if i_s is not None else ca.MX.zeros(n)
         out = hazard_function(n)(t=ca.DM(grid), c=Y[i_c, :].T, s=s, m=Y[i_m, :].T)
         entries.append(out["entries"])
         at_clear.append(out["clearance_at_clear"])
-    return ca.vertcat(*entries), ca.vertcat(*at_clear)
+        if rate_of is not None:
+            a = Y[len(metric.outputs) + j, :].T
+            rates.append(rate_of(a, s, out["t_release"]))
+    return ca.vertcat(*entries), ca.vertcat(*at_clear), ca.vertcat(*rates)
+
+
+def _outputs(setup_metric: GridHazardMetric, model: Model, tipoff: bool) -> tuple[str, ...]:
+    if not tipoff:
+        return setup_metric.outputs
+    opening = dict(zip(model.strapon_names, opening_outputs(model), strict=True))
+    return (*setup_metric.outputs, *(opening[s] for s in setup_metric.strapons))
 
 
 def _spring_functions(setup_p: dict[str, ca.MX], springs, model: Model, x: ca.MX,
@@ -139,63 +172,79 @@ def build_design(problem: Problem, model: Model, box: UncertainBox,
     design = problem.design
     if design is None:
         raise ProblemError("design: the problem has no design section")
-    params, G = resolve_variables(design, model, box)
+    params, G, offset = resolve_variables(design, model, box)
     springs = _spring_pairs(model)
     if not springs:
         raise ProblemError("design: the model has no springs to design")
     metric = GridHazardMetric.of(model)
+    limit_deg = design.requirements.max_tipoff_rate_deg_s
+    tipoff = limit_deg is not None
+    outputs = _outputs(metric, model, tipoff)
     try:
         ev = make_evaluator(model, output_grid(problem.simulation), (*params, *box.names),
                             settings or IntegratorSettings.search(),
                             backend="compiled" if problem.simulation.compiled else "vm",
-                            outputs=metric.outputs)
+                            outputs=outputs)
     except CompileError as exc:
         raise NumericalFailure(f"simulation.compiled: {exc}") from None
     x = ca.MX.sym("x", G.shape[1])
     w = ca.MX.sym("w", len(box))
-    th = ca.vertcat(ca.mtimes(ca.DM(G), x), w)
-    entries, at_clear = _entries(metric, ev.grid, ev.history_function(metric.outputs)(th))
-    clearance = ca.Function("design_clearance", [x, w], [entries, at_clear], ["x", "w"],
-                            ["entries", "at_clear"])
-    by_name = {n: ca.mtimes(ca.DM(G[i:i + 1, :]), x) for i, n in enumerate(params)}
+    designed = ca.mtimes(ca.DM(G), x) + ca.DM(offset)
+    entries, at_clear, rates = _entries(metric, ev.grid,
+                                        ev.history_function(outputs)(ca.vertcat(designed, w)),
+                                        tipoff)
+    clearance = ca.Function("design_clearance", [x, w], [entries, at_clear, rates],
+                            ["x", "w"], ["entries", "at_clear", "tipoff"])
+    by_name = {n: designed[i] for i, n in enumerate(params)}
     energy, forces = _spring_functions(by_name, springs, model, x, ev.base_p)
     lower = np.array([v.low for v in design.variables])
     upper = np.array([v.high for v in design.variables])
     return DesignSetup(model, design, box, tuple(v.name for v in design.variables), params, G,
-                       ev, metric, DesignFunctions(clearance, energy, forces, lower, upper),
-                       springs)
+                       offset, ev, metric,
+                       DesignFunctions(clearance, energy, forces, lower, upper), springs,
+                       None if limit_deg is None else float(np.radians(limit_deg)))
 
 
-def worst_case_family(setup: DesignSetup, x: np.ndarray,
-                      clear_shift: float | None = None) -> EntryFamily:
+def worst_case_family(setup: DesignSetup, x: np.ndarray, clear_shift: float | None = None,
+                      tipoff_target: float | None = None) -> EntryFamily:
     """The hazard entries as functions of the box point ``w`` at the fixed design ``x``.
 
     With ``clear_shift`` given, each strap-on's clearance when clear plus
     ``clear_shift`` is appended as a further entry: with ``clear_shift =
     target - clearance_at_clear_m`` the family's minimum is at least
-    ``target`` exactly when both requirements hold. Entry ``e`` is selected
-    by the one-hot ``q = e_e``; the screening Function linearises every
-    entry (forward sensitivities in ``w``).
+    ``target`` exactly when both requirements hold. With a tip-off limit
+    ``L`` and ``tipoff_target`` given, each strap-on's rate ``r`` adds the
+    entries ``target + (L - r) c`` and ``target + (L + r) c`` (``c =``
+    :data:`TIPOFF_LENGTH` ``/ L``): at least ``target`` exactly when
+    ``|r| <= L``. Entry ``e`` is selected by the one-hot ``q = e_e``; the
+    screening Function linearises every entry (forward sensitivities in ``w``).
     """
     ev = setup.evaluator
     ev_w = make_evaluator(setup.model, ev.grid, setup.box.names, ev.settings,
                           base_p=setup.p_of(x), backend=ev.backend or "vm")
     w = ca.MX.sym("w", len(setup.box))
-    entries, at_clear = _entries(setup.metric, ev.grid,
-                                 ev_w.history_function(setup.metric.outputs)(w))
+    tipoff = setup.tipoff_limit is not None
+    outputs = _outputs(setup.metric, setup.model, tipoff)
+    entries, at_clear, rates = _entries(setup.metric, ev.grid,
+                                        ev_w.history_function(outputs)(w), tipoff)
+    strapons = setup.metric.strapons
+    labels = [f"{s} entry {k}" for s in strapons
+              for k in range(entries.size1() // len(strapons))]
     if clear_shift is not None:
         entries = ca.vertcat(entries, at_clear + clear_shift)
+        labels += [f"{s} clearance when clear (shifted)" for s in strapons]
+    if tipoff and tipoff_target is not None:
+        lim, c = setup.tipoff_limit, TIPOFF_LENGTH / setup.tipoff_limit
+        entries = ca.vertcat(entries, tipoff_target + (lim - rates) * c,
+                             tipoff_target + (lim + rates) * c)
+        labels += [f"{s} tip-off rate {side} (shifted)" for side in ("nose out", "nose in")
+                   for s in strapons]
     values = ca.Function("hazard_entries", [w], [entries], ["theta"], ["c"])
     n = entries.size1()
     q = ca.MX.sym("q", n)
     objective = ca.Function("hazard_entry", [w, q], [ca.dot(q, values(w))], ["theta", "q"], ["y"])
     screen = ca.Function("screen", [w], [entries, ca.jacobian(entries, w)], ["theta"],
                          ["c", "jac"])
-    per = (n - (0 if clear_shift is None else len(setup.metric.strapons))) \
-        // len(setup.metric.strapons)
-    labels = tuple(f"{s} entry {k}" for s in setup.metric.strapons for k in range(per))
-    if clear_shift is not None:
-        labels += tuple(f"{s} clearance when clear (shifted)" for s in setup.metric.strapons)
     return EntryFamily(objective=objective, values=values, q_table=np.eye(n),
-                       constant=structurally_constant(values), labels=labels, screen=screen,
-                       screen_entries=tuple(range(n)))
+                       constant=structurally_constant(values), labels=tuple(labels),
+                       screen=screen, screen_entries=tuple(range(n)))

@@ -72,14 +72,15 @@ def worst_at(setup: DesignSetup, x: np.ndarray, known: Sequence[np.ndarray] = ()
     With a ``clearance_at_clear_m`` requirement and a ``target`` margin, the
     clearance when clear enters shifted by ``target - clearance_at_clear_m``
     (:func:`~sepcasadi.studies.design_setup.worst_case_family`): the value
-    found is then below ``target`` exactly when some requirement fails.
+    found is then below ``target`` exactly when some requirement fails; so
+    with a tip-off limit and a ``target``.
     """
     opts = options or WorstOptions()
     tic = time.perf_counter()
     box = setup.box
     r_clear = setup.design.requirements.clearance_at_clear_m
     shift = None if r_clear is None or target is None else target - r_clear
-    family = worst_case_family(setup, x, shift)
+    family = worst_case_family(setup, x, shift, target)
     nominal = box.clip(box.nominal)
     starts = [Start(box.clip(w), f"scenario {i}") for i, w in enumerate(known)]
     n_points, best_corner = 0, None
