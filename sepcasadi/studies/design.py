@@ -45,7 +45,7 @@ import numpy as np
 
 from sepcasadi.errors import IntegrationError, NumericalFailure, ProblemError
 from sepcasadi.model.build import build_model
-from sepcasadi.problem.schema import Problem, Simulation
+from sepcasadi.problem.schema import Problem
 from sepcasadi.runtime.hazard import HazardEvaluator, hazard_metric
 from sepcasadi.runtime.progress import SILENT, Progress
 from sepcasadi.runtime.settings import IntegratorSettings
@@ -63,14 +63,9 @@ from sepcasadi.studies.design_result import (
 from sepcasadi.studies.design_setup import TIPOFF_LENGTH, DesignSetup, build_design
 from sepcasadi.studies.design_tipoff import TipoffCheck
 from sepcasadi.studies.design_worst import worst_at
+from sepcasadi.studies.worst_case import accurate_simulation
 
 __all__ = ["DesignOptions", "DesignResult", "run_design"]
-
-
-def _accurate(sim: Simulation, tight: float = 1e-10) -> Simulation:
-    """``sim`` at tight tolerance on CasADi's VM (the check is independent of the search)."""
-    return sim.model_copy(update={"rtol": min(sim.rtol, tight), "atol": min(sim.atol, tight),
-                                  "compiled": False})
 
 
 def _box(problem: Problem, model) -> UncertainBox:
@@ -85,7 +80,7 @@ class _Verifier:
 
     def __init__(self, problem: Problem, setup: DesignSetup) -> None:
         self.setup = setup
-        self.sim = _accurate(problem.simulation)
+        self.sim = accurate_simulation(problem.simulation)
         try:
             self.integrator = make_integrator(setup.model, self.sim)
         except IntegrationError as exc:

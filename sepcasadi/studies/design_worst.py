@@ -23,10 +23,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sepcasadi.errors import NumericalFailure
+from sepcasadi.runtime.progress import SILENT
 from sepcasadi.solvers.box import MAX_CORNER_DIMENSION
 from sepcasadi.solvers.formulation import build_worst_case_nlp
 from sepcasadi.solvers.multistart import Start, multistart, screen_starts
 from sepcasadi.studies.design_setup import DesignSetup, worst_case_family
+from sepcasadi.studies.worst_case import best_of
 
 FAILED = -1.0e3  # [m] value given to a box point where the integrator fails
 
@@ -60,11 +62,6 @@ class WorstAtDesign:
     seconds: float
 
 
-def _best(values: np.ndarray, points: np.ndarray) -> tuple[float, np.ndarray]:
-    k = int(np.argmin(values))
-    return float(values[k]), points[k]
-
-
 def worst_at(setup: DesignSetup, x: np.ndarray, known: Sequence[np.ndarray] = (),
              options: WorstOptions | None = None, target: float | None = None) -> WorstAtDesign:
     """The worst case at design ``x`` (module docstring); ``known``: earlier scenarios.
@@ -86,13 +83,12 @@ def worst_at(setup: DesignSetup, x: np.ndarray, known: Sequence[np.ndarray] = ()
     n_points, best_corner = 0, None
     if opts.n_samples:
         pts = box.latin_hypercube(opts.n_samples, opts.seed)
-        v, th = _best(family.evaluate_many(pts, opts.threads, failed=FAILED).min(axis=1), pts)
+        v, th = best_of(family, pts, opts.threads, SILENT, "samples", FAILED)
         starts.append(Start(th, "best sample"))
         n_points += len(pts)
     if opts.corners and int(box.varying.sum()) <= MAX_CORNER_DIMENSION:
         pts = box.corners()
-        best_corner, th = _best(family.evaluate_many(pts, opts.threads, failed=FAILED)
-                                .min(axis=1), pts)
+        best_corner, th = best_of(family, pts, opts.threads, SILENT, "corners", FAILED)
         starts.append(Start(th, "best corner"))
         n_points += len(pts)
     else:

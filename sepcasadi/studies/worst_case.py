@@ -209,11 +209,13 @@ def _corner_points(box: UncertainBox, gradient: np.ndarray) -> tuple[np.ndarray,
     return sub.corners(), False, tuple(n for n, k in zip(box.names, keep, strict=True) if k)
 
 
-def _best_of(family: EntryFamily, points: np.ndarray, threads: int, progress: Progress,
-             label: str) -> tuple[float, np.ndarray]:
+def best_of(family: EntryFamily, points: np.ndarray, threads: int, progress: Progress,
+            label: str, failed: float | None = None) -> tuple[float, np.ndarray]:
+    """The least entry over ``points`` and the point (``failed``: the value of a point
+    where the integrator fails, :meth:`EntryFamily.evaluate_many`; None: it raises)."""
     bar = progress.task(label, len(points))
     try:
-        values = family.evaluate_many(points, threads, bar=bar).min(axis=1)
+        values = family.evaluate_many(points, threads, bar=bar, failed=failed).min(axis=1)
     finally:
         bar.close()
     k = int(np.argmin(values))
@@ -228,14 +230,14 @@ def _checks(setup: SearchSetup, opts: WorstCaseOptions, gradient: np.ndarray,
     corners = PointCheck(None, None, 0)
     if opts.corners:
         pts, exhaustive, varied = _corner_points(box, gradient)
-        v, th = _best_of(setup.family, pts, opts.threads, progress, "corners")
+        v, th = best_of(setup.family, pts, opts.threads, progress, "corners")
         corners = PointCheck(v, th, len(pts), exhaustive, varied)
     clock["corners_s"] = time.perf_counter() - tic
     tic = time.perf_counter()
     samples = PointCheck(None, None, 0, seed=opts.seed)
     if opts.n_samples:
         pts = box.latin_hypercube(opts.n_samples, opts.seed)
-        v, th = _best_of(setup.family, pts, opts.threads, progress, "samples")
+        v, th = best_of(setup.family, pts, opts.threads, progress, "samples")
         samples = PointCheck(v, th, len(pts), seed=opts.seed)
     clock["samples_s"] = time.perf_counter() - tic
     return corners, samples
