@@ -76,7 +76,8 @@ def summary_entries(r: DesignResult) -> dict[str, Any]:
                          "nominal_min_clearance_m": p.nominal_min_clearance_m,
                          "worst_min_clearance_m": p.worst_min_clearance_m,
                          "max_tipoff_rate_deg_s": p.max_tipoff_rate_deg_s,
-                         "scenarios": p.n_scenarios, "optimal": p.optimal, "note": p.note}
+                         "scenarios": p.n_scenarios, "optimal": p.optimal,
+                         "nlp_converged": p.optimal, "note": p.note}
                         for p in r.trade],
         "solver": dict(r.solver),
         "integrator": {"search": r.search_settings.as_dict(),
@@ -119,18 +120,19 @@ def trade_figure(r: DesignResult) -> Figure:
     """Least stored energy against required margin, each design's worst case beside it."""
     fig = Figure(figsize=(10, 4.2))
     ax, ax2 = fig.subplots(1, 2)
-    ok = [p for p in r.trade if p.feasible]
+    ok = [p for p in r.trade if p.feasible and p.optimal]
     if ok:
         ax.plot([p.required_margin_m for p in ok], [p.energy / 1e3 for p in ok], "o-",
-                label="least-energy design")
+                label="least-energy design (NLP converged)")
         ax2.plot([p.required_margin_m for p in ok], [p.worst_min_clearance_m for p in ok],
                  "o-", label="worst case (verified)")
         ax2.plot([p.required_margin_m for p in ok], [p.nominal_min_clearance_m for p in ok],
                  "s--", label="nominal (verified)")
-    loose = [p for p in ok if not p.optimal]
+    loose = [p for p in r.trade if p.feasible and not p.optimal]
     if loose:
-        ax.plot([p.required_margin_m for p in loose], [p.energy / 1e3 for p in loose], "o",
-                mfc="w", color="C1", label="feasible, NLP not converged (not shown optimal)")
+        ax.plot([p.required_margin_m for p in loose], [p.energy / 1e3 for p in loose], "v",
+                mfc="w", color="C1", ls="none",
+                label="NLP not converged: a feasible upper bound, not a design")
     for p in r.trade:
         if not p.feasible:
             ax.axvline(p.required_margin_m, color="C3", ls=":", label="infeasible")
@@ -156,12 +158,13 @@ def _trade_csv(r: DesignResult, path: Path) -> None:
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(["required_margin [m]", "feasible", "energy [J]",
                     "nominal_min_clearance [m]", "worst_min_clearance [m]", "scenarios",
-                    *[f"{v}" for v in r.variables]])
+                    "nlp_converged", *[f"{v}" for v in r.variables]])
         for p in r.trade:
             xs = [] if p.x is None else [f"{v:.10g}" for v in p.x]
             w.writerow([f"{p.required_margin_m:.10g}", p.feasible,
                         "" if p.energy is None else f"{p.energy:.10g}",
-                        p.nominal_min_clearance_m, p.worst_min_clearance_m, p.n_scenarios, *xs])
+                        p.nominal_min_clearance_m, p.worst_min_clearance_m, p.n_scenarios,
+                        p.optimal, *xs])
 
 
 def write_design(result: DesignResult, folder: Path) -> dict[str, Any]:
@@ -199,6 +202,7 @@ def console_design(result: DesignResult) -> list[str]:
     for pt in result.trade:
         lines.append(f"  trade: margin {pt.required_margin_m:.3f} m -> "
                      + (f"{pt.energy:.1f} J (worst {pt.worst_min_clearance_m:.4f} m)"
-                        + ("" if pt.optimal else ", not shown optimal")
+                        + ("" if pt.optimal else ", NLP not converged: an upper bound, "
+                           "not a design")
                         if pt.feasible else "infeasible"))
     return lines

@@ -37,7 +37,7 @@ cost ``n`` gradients per iteration).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import casadi as ca
@@ -128,12 +128,15 @@ class DesignNLP:
         return np.clip((np.asarray(x, dtype=float) - self.lower) / (self.upper - self.lower),
                        0.0, 1.0)
 
-    def solve(self, x0: np.ndarray, required: float = 0.0,
-              t0: float | None = None) -> DesignSolution:
-        """IPOPT from ``x0`` for required margin ``required`` [m] (not used by max_margin)."""
+    def solve(self, x0: np.ndarray, required: float = 0.0, t0: float | None = None,
+              box: tuple[np.ndarray, np.ndarray] | None = None) -> DesignSolution:
+        """IPOPT from ``x0`` for required margin ``required`` [m] (not used by max_margin);
+        ``box``: bounds of the unit-box coordinates inside [0, 1] (default [0, 1])."""
         n = len(self.lower)
         z0 = self.unit(x0)
-        lbx, ubx = np.zeros(n), np.ones(n)
+        lbx, ubx = (np.zeros(n), np.ones(n)) if box is None else (
+            np.asarray(box[0], float), np.asarray(box[1], float))
+        z0 = np.clip(z0, lbx, ubx)
         if self.kind != "energy":
             z0 = np.append(z0, 0.0 if t0 is None else t0)
             lbx, ubx = np.append(lbx, -np.inf), np.append(ubx, np.inf)
@@ -153,6 +156,43 @@ class DesignNLP:
             x=self.lower + u * (self.upper - self.lower), t=t, status=status, success=success,
             infeasible=status == "Infeasible_Problem_Detected" or (not success and viol > 1e-5),
             max_violation=viol, iterations=int(stats.get("iter_count", -1)), seconds=seconds)
+
+
+def trust_region_solve(nlp: DesignNLP, x0: np.ndarray, required: float = 0.0,
+                       radius: float = 0.1, max_solves: int = 10) -> DesignSolution:
+    """IPOPT in a box of half-width ``radius`` (unit coordinates) around ``x0``, moved
+    to each solution and widened while the solves converge, halved when one fails.
+
+    Why: the clearance can fall off a cliff within a fraction of the design
+    range, and IPOPT's first (L-BFGS) steps from a far start cross it and
+    stall on the other side. In a box small enough, the start's side of the
+    cliff is all IPOPT sees. A solution is the problem's own (a KKT point of
+    the full NLP, returned with IPOPT's status) only when it converged with no
+    box side that is not a bound of the full problem active (within 1e-6);
+    else the last converged box solution is returned with ``success`` False.
+    """
+    u = nlp.unit(x0)
+    r = float(radius)
+    last: DesignSolution | None = None
+    seconds, iterations = 0.0, 0
+    x = np.asarray(x0, dtype=float)
+    for _ in range(max_solves):
+        lo, hi = np.maximum(0.0, u - r), np.minimum(1.0, u + r)
+        sol = nlp.solve(x, required, box=(lo, hi))
+        seconds, iterations = seconds + sol.seconds, iterations + sol.iterations
+        if not sol.success:
+            r *= 0.5
+            continue
+        v = nlp.unit(sol.x)
+        inner = ((lo > 0) & (v - lo < 1e-6)) | ((hi < 1) & (hi - v < 1e-6))
+        if not inner.any():
+            return replace(sol, seconds=seconds, iterations=iterations)
+        last, u, x, r = sol, v, sol.x, min(2.0 * r, 1.0)
+    if last is None:
+        return replace(sol, seconds=seconds, iterations=iterations)
+    return replace(last, status=f"trust region not converged in {max_solves} solves "
+                   f"(last: {last.status})", success=False, seconds=seconds,
+                   iterations=iterations)
 
 
 def build_design_nlp(fun: DesignFunctions, scenarios: np.ndarray, kind: str = "energy",

@@ -178,26 +178,66 @@ def _polished(loop: Loop, verifier: _Verifier, required: float, x0: np.ndarray,
     return out, verifier.assess(out.x, out.worst.theta, out.worst.value)
 
 
-def _trade(loop: Loop, verifier: _Verifier, margins, x0, scenarios,
-           max_polish: int, progress: Progress) -> tuple[TradePoint, ...]:
-    points = []
+def _converged(out: LoopOutcome) -> bool:
+    return out.feasible and bool(out.steps) and out.steps[-1].nlp_status in SUCCESS_STATUSES
+
+
+def _continued(loop: Loop, verifier: _Verifier, start: tuple[float, np.ndarray], required: float,
+               scenarios: list[np.ndarray], max_polish: int,
+               depth: int = 2) -> tuple[LoopOutcome, Assessment, list[float]]:
+    """The design at ``required`` warm-started from a converged design ``start = (its
+    margin, x)``; if IPOPT does not converge, continuation in the margin: the design
+    halfway first (up to ``depth`` halvings), then this one from it. Returns the
+    outcome, its assessment and the intermediate margins solved."""
+    out, check = _polished(loop, verifier, required, start[1], scenarios, max_polish,
+                           warm=True)
+    if _converged(out) or depth == 0 or abs(required - start[0]) < 1e-4:
+        return out, check, []
+    half = 0.5 * (start[0] + required)
+    mid, _, path = _continued(loop, verifier, start, half, scenarios, max_polish, depth - 1)
+    if not _converged(mid):
+        return out, check, path + [half]
+    again, check2, rest = _continued(loop, verifier, (half, mid.x), required,
+                                     list(mid.scenarios), max_polish, depth - 1)
+    steps = out.steps + mid.steps + again.steps
+    if _converged(again) or not out.feasible:
+        return replace(again, steps=steps), check2, path + [half] + rest
+    return replace(out, steps=steps), check, path + [half] + rest
+
+
+def _trade(loop: Loop, verifier: _Verifier, margins, anchor: tuple[float, np.ndarray],
+           scenarios, max_polish: int, progress: Progress) -> tuple[TradePoint, ...]:
+    """The trade curve: each margin from the nearest converged design (the study's own
+    first), by :func:`_continued`; every box point found is kept as a scenario."""
+    order = sorted(range(len(margins)), key=lambda i: abs(float(margins[i]) - anchor[0]))
+    anchors = [anchor]
+    scen = [np.asarray(w, float) for w in scenarios]
+    points: dict[int, TradePoint] = {}
     bar = progress.task("trade curve", len(margins))
     try:
-        for r in margins:
-            out, check = _polished(loop, verifier, float(r), x0, list(scenarios), max_polish,
-                                   warm=True)
-            points.append(TradePoint(
-                float(r), out.feasible, out.x.copy(), check.energy if out.feasible else None,
+        for i in order:
+            r = float(margins[i])
+            start = min(anchors, key=lambda a: abs(a[0] - r))
+            out, check, path = _continued(loop, verifier, start, r, list(scen), max_polish)
+            converged = _converged(out)
+            if converged:
+                anchors.append((r, out.x.copy()))
+            scen += [w for w in out.scenarios if not any(np.allclose(w, v) for v in scen)]
+            how = (f"warm start from the {start[0]:.3f} m design"
+                   + (f", continuation via {', '.join(f'{m:.3f}' for m in path)} m"
+                      if path else ""))
+            points[i] = TradePoint(
+                r, out.feasible, out.x.copy(), check.energy if out.feasible else None,
                 check.nominal_hazard.min_clearance_m,
                 check.worst_hazard.min_clearance_m if out.worst is not None else None,
                 len(out.scenarios),
-                out.reason + (f" (last NLP: {out.steps[-1].nlp_status})" if out.steps else ""),
-                bool(out.steps) and out.steps[-1].nlp_status in SUCCESS_STATUSES,
-                float(np.degrees(check.max_tipoff_rate))))
+                f"{out.reason}; {how}"
+                + (f" (last NLP: {out.steps[-1].nlp_status})" if out.steps else ""),
+                converged, float(np.degrees(check.max_tipoff_rate)))
             bar.update(1)
     finally:
         bar.close()
-    return tuple(points)
+    return tuple(points[i] for i in range(len(margins)))
 
 
 def run_design(problem: Problem, options: DesignOptions | None = None,
@@ -244,7 +284,7 @@ def run_design(problem: Problem, options: DesignOptions | None = None,
     tic = time.perf_counter()
     trade = ()
     if opts.trade and d.trade_margins_m and loop.kind == "energy":
-        trade = _trade(loop, verifier, d.trade_margins_m, out.x, out.scenarios,
+        trade = _trade(loop, verifier, d.trade_margins_m, (required, out.x), out.scenarios,
                        opts.max_polish, progress)
     clock["trade_s"] = time.perf_counter() - tic
     return DesignResult(

@@ -13,7 +13,12 @@ import numpy as np
 
 from sepcasadi.runtime.progress import Progress
 from sepcasadi.solvers.box import UncertainBox
-from sepcasadi.solvers.design_nlp import DesignNLP, DesignSolution, build_design_nlp
+from sepcasadi.solvers.design_nlp import (
+    DesignNLP,
+    DesignSolution,
+    build_design_nlp,
+    trust_region_solve,
+)
 from sepcasadi.studies.design_result import DesignOptions, DesignStep
 from sepcasadi.studies.design_setup import TIPOFF_LENGTH, DesignSetup
 from sepcasadi.studies.design_worst import WorstAtDesign, WorstOptions, worst_at
@@ -185,32 +190,57 @@ def _usable(sol: DesignSolution) -> bool:
     return sol.success or sol.max_violation <= FEASIBLE_VIOLATION
 
 
+def _key(loop: Loop, sol: DesignSolution) -> float:
+    """What the NLP minimises, of a solution (to pick the best of several)."""
+    if loop.kind == "max_margin":
+        return -float(sol.t)
+    return _objective(loop.kind, loop.setup, sol.x, sol.t)
+
+
 def _solve(loop: Loop, scen: Sequence[np.ndarray], required: float, x_prev: np.ndarray,
            warm: bool) -> DesignSolution:
-    """The design NLP, warm-started from ``x_prev`` if ``warm``; else, or if that
-    fails, from :func:`start_point` (default, then :data:`CAUTIOUS` settings). If
-    IPOPT fails every time but the start meets every requirement, the start is
-    kept (feasible, not shown optimal): a failed solve is no proof of infeasibility."""
+    """The design NLP until IPOPT converges: from ``x_prev`` if ``warm`` (plain, then
+    :func:`~sepcasadi.solvers.design_nlp.trust_region_solve`), then from
+    :func:`start_point` (default, :data:`CAUTIOUS` settings, trust region). If none
+    converges, the best feasible end point (not shown optimal), else, if the start
+    meets every requirement, the start (feasible, not shown optimal): a failed solve
+    is no proof of infeasibility."""
     nlp = loop.build(scen)
-    if warm:
-        sol = nlp.solve(x_prev, required)
-        if _usable(sol):
+    tried: list[DesignSolution] = []
+
+    def attempts():
+        if warm:
+            yield lambda: nlp.solve(x_prev, required)
+            yield lambda: trust_region_solve(nlp, x_prev, required)
+        x0, margin = start_point(loop, required, x_prev, scen)
+        starts.append((x0, margin))
+        yield lambda: nlp.solve(x0, required)
+        # L-BFGS starts from a unit Hessian: its first steps can cross the clearance
+        # cliff (measured: from a feasible start to 1 m of penetration in one step);
+        # a stiffer initial Hessian takes shorter first steps, a trust region shorter still
+        yield lambda: loop.build(scen, CAUTIOUS).solve(x0, required)
+        yield lambda: trust_region_solve(nlp, x0, required)
+
+    starts: list[tuple[np.ndarray, float | None]] = []
+    for attempt in attempts():
+        sol = attempt()
+        if sol.success:
             return sol
-    x0, margin = start_point(loop, required, x_prev, scen)
-    sol = nlp.solve(x0, required)
-    if _usable(sol):
-        return sol
-    # L-BFGS starts from a unit Hessian: its first steps can cross the clearance
-    # cliff (measured: from a feasible start to 1 m of penetration in one step);
-    # a stiffer initial Hessian takes shorter first steps
-    sol = loop.build(scen, CAUTIOUS).solve(x0, required)
-    if _usable(sol) or margin is None:
+        tried.append(sol)
+    usable = [s for s in tried if _usable(s)]
+    if usable:
+        best = min(usable, key=lambda s: _key(loop, s))
+        return replace(best, status=f"{best.status}; best feasible end point of "
+                       f"{len(tried)} attempts")
+    x0, margin = starts[-1]
+    sol = next((s for s in tried if s.infeasible), tried[-1])
+    if margin is None:
         return sol
     return DesignSolution(x0, margin if loop.kind == "max_margin" else
                           (float(np.max(np.array(loop.setup.functions.forces(x0))))
                            if loop.kind == "peak_force" else None),
                           f"{sol.status}; the feasible start kept", False, False, 0.0,
-                          sol.iterations, sol.seconds)
+                          sum(s.iterations for s in tried), sum(s.seconds for s in tried))
 
 
 def robust_loop(loop: Loop, required: float, x0: np.ndarray,
