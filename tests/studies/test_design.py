@@ -158,3 +158,31 @@ def test_pattern_matching_nothing_is_a_problem_error():
 def test_max_margin_without_budget_is_refused_on_load():
     with pytest.raises(ProblemError, match="budget"):
         load_problem(VER / "design_velocity.yaml", ["design.objective=max_margin"])
+
+
+def _cliff_functions() -> DesignFunctions:
+    """Clearance 0.5 + 0.01 (x - 5) for x above 4, falling to -1 below (a 0.04-wide cliff)."""
+    x, w = ca.MX.sym("x", 1), ca.MX.sym("w", 1)
+    step = 1 / (1 + ca.exp(-50 * (x - 4)))
+    c = (0.5 + 0.01 * (x - 5)) * step - (1 - step) + 0 * w
+    clearance = ca.Function("c", [x, w], [c, x])
+    return DesignFunctions(clearance, ca.Function("e", [x], [x**2]),
+                           ca.Function("f", [x], [2 * x]), np.array([0.0]), np.array([10.0]))
+
+
+def test_trust_region_solve_finds_the_edge_of_a_clearance_cliff():
+    """Least x**2 with the clearance >= 0: x* is the cliff's root (bisection on c)."""
+    from scipy.optimize import brentq
+
+    from sepcasadi.solvers.design_nlp import trust_region_solve
+
+    def c(x: float) -> float:
+        s = 1 / (1 + math.exp(-50 * (x - 4)))
+        return (0.5 + 0.01 * (x - 5)) * s - (1 - s)
+
+    x_star = brentq(c, 3.0, 5.0, xtol=1e-12)
+    nlp = build_design_nlp(_cliff_functions(), np.array([[0.0]]), "energy")
+    assert not nlp.solve(np.array([9.0])).success  # plain IPOPT jumps over the cliff
+    sol = trust_region_solve(nlp, np.array([9.0]))
+    assert sol.success
+    assert sol.x[0] == pytest.approx(x_star, abs=1e-5)
