@@ -49,8 +49,13 @@ def main() -> None:
         "phases_s": dict(r.timings_s),
         "rounds": [{"scenarios": s.n_scenarios, "nlp_s": s.nlp_seconds,
                     "nlp_iterations": s.nlp_iterations, "nlp_status": s.nlp_status,
+                    "nlp_attempts": list(s.nlp_attempts),
                     "worst_s": s.worst_seconds, "worst_value_m": s.worst_value,
                     "objective": s.objective_value} for s in r.steps],
+        "trade": [{"required_margin_m": t.required_margin_m, "feasible": t.feasible,
+                   "nlp_converged": t.optimal, "energy_J": t.energy,
+                   "worst_min_clearance_m": t.worst_min_clearance_m, "note": t.note}
+                  for t in r.trade],
         "feasible": r.feasible,
         "design": dict(zip(r.variables, r.x.tolist(), strict=True)),
         "energy_J": r.design.energy,

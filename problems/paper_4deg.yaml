@@ -469,6 +469,17 @@ design:
       parameters: ["strapons.*.springs.*.compression"]
       low: 0.04
       high: 0.15
+    # Stations can be designed too (not here: the paper fixes them, and each
+    # variable costs a forward sensitivity per NLP iteration). A shift variable
+    # moves a pair along the axis, both ends together, from the stations
+    # above; e.g. the upper pair within the cylinder between the nose cone
+    # (shoulder at +4.0 m) and 1 m aft of its station:
+    # - name: upper_station
+    #   shift: true
+    #   parameters: ["strapons.*.springs.[01].strapon_point_S.0",
+    #                "strapons.*.springs.[01].core_point_C.0"]
+    #   low: -1.0
+    #   high: 0.2
   requirements:
     # ASSUMPTION: 5 cm. The surfaces are ideal solids of revolution (no
     # fairings, cable tunnels or attachment fittings: a few cm) and the
@@ -479,6 +490,10 @@ design:
     # force (788 kN/m x 90 mm = 71 kN): what the hard points that carry
     # the springs are taken to bear (no structural data in the paper).
     peak_spring_force: 1.5e5
+    # Tip-off rate (|rate of the opening angle| at the end of the spring
+    # stroke, sepcasadi/problem/design.py): no limit here, the paper gives
+    # none; the summary reports each design's. To require one, e.g.
+    # max_tipoff_rate_deg_s: 2.0
   robust: true           # over the uncertainty box (the 25 % aero box)
   max_scenarios: 8
   # Trade curve: least energy against required margin, 0-15 cm.

@@ -67,6 +67,7 @@ def summary_entries(r: DesignResult) -> dict[str, Any]:
                     "variables": dict(zip(r.variables, s.x.tolist(), strict=True)),
                     "objective": s.objective_value, "nlp_status": s.nlp_status,
                     "nlp_iterations": s.nlp_iterations, "nlp_s": s.nlp_seconds,
+                    "nlp_attempts": list(s.nlp_attempts),
                     "worst_search_value_m": s.worst_value, "worst_s": s.worst_seconds}
                    for s in r.steps],
         "final_worst_case": _assessment(d, r.box_names),

@@ -107,6 +107,7 @@ class DesignSolution:
     max_violation: float  # largest constraint violation at x (scaled units)
     iterations: int
     seconds: float
+    attempts: tuple[str, ...] = ()  # every IPOPT run behind this solution, when several
 
 
 @dataclass(frozen=True)

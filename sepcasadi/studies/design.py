@@ -30,9 +30,27 @@ falls short, the NLP's requirement is raised by the shortfall and the
 design re-solved (``max_polish`` times), never reported failing its own
 check.
 
+Tip-off rate. With ``requirements.max_tipoff_rate_deg_s`` every strap-on's
+tip-off rate (:mod:`sepcasadi.studies.design_tipoff`) is bounded in every
+scenario of the NLP and enters the worst-case search; the re-simulation
+computes it exactly and, should it exceed the limit (beyond the
+certificate's tolerance), the NLP's limit is lowered by the excess and the
+design re-solved, as for the clearance.
+
 Infeasible. If the NLP finds no design within the bounds, the largest
 margin the bounds allow (over the same scenarios, within the other
 requirements) is solved for and reported with ``feasible: False``.
+
+Trade curve. The margins of ``design.trade_margins_m`` are solved nearest
+the study's own first, each warm-started from the nearest converged design
+(with every box point found so far as a scenario); if IPOPT does not
+converge, the design halfway between is solved first (continuation in the
+margin, two halvings at most). Each solve tries a plain warm start, then
+trust-region solves (:func:`~sepcasadi.solvers.design_nlp.trust_region_solve`:
+IPOPT in a small box moved along, so that it cannot jump across the
+clearance cliff). A point where none converges is reported with
+``optimal`` (``nlp_converged``) False: a feasible upper bound of the least
+energy, not a design.
 """
 
 from __future__ import annotations

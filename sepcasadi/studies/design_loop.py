@@ -6,6 +6,7 @@ certificate is.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
@@ -199,9 +200,9 @@ def _key(loop: Loop, sol: DesignSolution) -> float:
 
 def _solve(loop: Loop, scen: Sequence[np.ndarray], required: float, x_prev: np.ndarray,
            warm: bool) -> DesignSolution:
-    """The design NLP until IPOPT converges: from ``x_prev`` if ``warm`` (plain, then
-    :func:`~sepcasadi.solvers.design_nlp.trust_region_solve`), then from
-    :func:`start_point` (default, :data:`CAUTIOUS` settings, trust region). If none
+    """The design NLP until IPOPT converges: from ``x_prev`` if ``warm``, from
+    :func:`start_point` (default, then :data:`CAUTIOUS` settings), then
+    :func:`~sepcasadi.solvers.design_nlp.trust_region_solve` from each. If none
     converges, the best feasible end point (not shown optimal), else, if the start
     meets every requirement, the start (feasible, not shown optimal): a failed solve
     is no proof of infeasibility."""
@@ -211,36 +212,49 @@ def _solve(loop: Loop, scen: Sequence[np.ndarray], required: float, x_prev: np.n
     def attempts():
         if warm:
             yield lambda: nlp.solve(x_prev, required)
-            yield lambda: trust_region_solve(nlp, x_prev, required)
         x0, margin = start_point(loop, required, x_prev, scen)
         starts.append((x0, margin))
         yield lambda: nlp.solve(x0, required)
         # L-BFGS starts from a unit Hessian: its first steps can cross the clearance
         # cliff (measured: from a feasible start to 1 m of penetration in one step);
-        # a stiffer initial Hessian takes shorter first steps, a trust region shorter still
+        # a stiffer initial Hessian takes shorter first steps, a trust region shorter
+        # still (the costliest: several solves; measured 12-66 s on the paper problem)
         yield lambda: loop.build(scen, CAUTIOUS).solve(x0, required)
+        if warm:
+            yield lambda: trust_region_solve(nlp, x_prev, required)
         yield lambda: trust_region_solve(nlp, x0, required)
 
     starts: list[tuple[np.ndarray, float | None]] = []
+    names = iter(["warm"] * warm + ["best start", "best start, cautious"]
+                 + ["warm, trust region"] * warm + ["best start, trust region"])
+    log: list[str] = []
+    tic = time.perf_counter()
+
+    def done(sol: DesignSolution, status: str | None = None) -> DesignSolution:
+        return replace(sol, status=status or sol.status, attempts=tuple(log),
+                       seconds=time.perf_counter() - tic,
+                       iterations=sum(s.iterations for s in tried))
+
     for attempt in attempts():
         sol = attempt()
-        if sol.success:
-            return sol
         tried.append(sol)
+        log.append(f"{next(names)}: {sol.status} ({sol.iterations} iterations, "
+                   f"{sol.seconds:.1f} s)")
+        if sol.success:
+            return done(sol)
     usable = [s for s in tried if _usable(s)]
     if usable:
         best = min(usable, key=lambda s: _key(loop, s))
-        return replace(best, status=f"{best.status}; best feasible end point of "
-                       f"{len(tried)} attempts")
+        return done(best, f"{best.status}; best feasible end point of {len(tried)} attempts")
     x0, margin = starts[-1]
     sol = next((s for s in tried if s.infeasible), tried[-1])
     if margin is None:
-        return sol
-    return DesignSolution(x0, margin if loop.kind == "max_margin" else
-                          (float(np.max(np.array(loop.setup.functions.forces(x0))))
-                           if loop.kind == "peak_force" else None),
-                          f"{sol.status}; the feasible start kept", False, False, 0.0,
-                          sum(s.iterations for s in tried), sum(s.seconds for s in tried))
+        return done(sol)
+    return done(DesignSolution(x0, margin if loop.kind == "max_margin" else
+                               (float(np.max(np.array(loop.setup.functions.forces(x0))))
+                                if loop.kind == "peak_force" else None),
+                               "", False, False, 0.0, 0, 0.0),
+                f"{sol.status}; the feasible start kept")
 
 
 def robust_loop(loop: Loop, required: float, x0: np.ndarray,
@@ -265,7 +279,7 @@ def robust_loop(loop: Loop, required: float, x0: np.ndarray,
             steps.append(DesignStep(len(scen), sol.x.copy(),
                                     _objective(loop.kind, loop.setup, sol.x, sol.t),
                                     sol.status, sol.iterations, sol.seconds, worst.value,
-                                    worst.theta.copy(), worst.seconds))
+                                    worst.theta.copy(), worst.seconds, sol.attempts))
             bar.update(1)
             margin = worst.value if loop.kind == "max_margin" else None
             if worst.value >= target - loop.tolerance:

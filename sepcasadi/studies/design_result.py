@@ -41,6 +41,7 @@ class DesignStep:
     worst_value: float  # [m] the worst case found at x (grid metric, search settings)
     worst_theta: np.ndarray
     worst_seconds: float
+    nlp_attempts: tuple[str, ...] = ()  # each IPOPT run of the round (nlp_seconds: all)
 
 
 @dataclass(frozen=True)
