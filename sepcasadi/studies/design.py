@@ -45,10 +45,11 @@ Trade curve. The margins of ``design.trade_margins_m`` are solved nearest
 the study's own first, each warm-started from the nearest converged design
 (with every box point found so far as a scenario); if IPOPT does not
 converge, the design halfway between is solved first (continuation in the
-margin, two halvings at most). Each solve tries a plain warm start, then
-trust-region solves (:func:`~sepcasadi.solvers.design_nlp.trust_region_solve`:
-IPOPT in a small box moved along, so that it cannot jump across the
-clearance cliff). A point where none converges is reported with
+margin, two halvings at most). Each solve tries the warm start, the best
+candidate start (default and cautious settings), then trust-region solves
+from both (:func:`~sepcasadi.solvers.design_nlp.trust_region_solve`: IPOPT
+in a small box moved along, so that it cannot jump across the clearance
+cliff). A point where none converges is reported with
 ``optimal`` (``nlp_converged``) False: a feasible upper bound of the least
 energy, not a design.
 """

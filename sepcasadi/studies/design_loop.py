@@ -130,13 +130,14 @@ def margin_at(loop: Loop, x: np.ndarray, scenarios: Sequence[np.ndarray],
     lim = loop.tipoff_limit
     worst = np.inf
     for w in scenarios:
-        entries, at_clear, rates = (np.array(v).ravel()
-                                    for v in fun.clearance(x, np.reshape(w, (-1, 1))))
+        entries, at_clear, *rates = (np.array(v).ravel()
+                                     for v in fun.clearance(x, np.reshape(w, (-1, 1))))
         worst = min(worst, float(entries.min()))
         if r_clear is not None:
             worst = min(worst, float(at_clear.min()) - r_clear + target)
-        if lim is not None and rates.size:
-            worst = min(worst, target + (lim - float(np.abs(rates).max())) * TIPOFF_LENGTH / lim)
+        if lim is not None and rates and rates[0].size:
+            worst = min(worst, target
+                        + (lim - float(np.abs(rates[0]).max())) * TIPOFF_LENGTH / lim)
     return worst
 
 

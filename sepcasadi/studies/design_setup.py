@@ -189,13 +189,17 @@ def build_design(problem: Problem, model: Model, box: UncertainBox,
         raise NumericalFailure(f"simulation.compiled: {exc}") from None
     x = ca.MX.sym("x", G.shape[1])
     w = ca.MX.sym("w", len(box))
-    designed = ca.mtimes(ca.DM(G), x) + ca.DM(offset)
+    # without shift variables or a tip-off limit, the very graph of the stiffness and
+    # compression design (IPOPT's path over the clearance cliff is that sensitive)
+    designed = ca.mtimes(ca.DM(G), x) + (ca.DM(offset) if np.any(offset) else 0)
     entries, at_clear, rates = _entries(metric, ev.grid,
                                         ev.history_function(outputs)(ca.vertcat(designed, w)),
                                         tipoff)
-    clearance = ca.Function("design_clearance", [x, w], [entries, at_clear, rates],
-                            ["x", "w"], ["entries", "at_clear", "tipoff"])
-    by_name = {n: designed[i] for i, n in enumerate(params)}
+    clearance = ca.Function("design_clearance", [x, w],
+                            [entries, at_clear, *([rates] if tipoff else [])], ["x", "w"],
+                            ["entries", "at_clear", *(["tipoff"] if tipoff else [])])
+    by_name = {n: ca.mtimes(ca.DM(G[i:i + 1, :]), x) + (offset[i] if offset[i] else 0)
+               for i, n in enumerate(params)}
     energy, forces = _spring_functions(by_name, springs, model, x, ev.base_p)
     lower = np.array([v.low for v in design.variables])
     upper = np.array([v.high for v in design.variables])
