@@ -250,9 +250,9 @@ def _trade(loop: Loop, verifier: _Verifier, margins, anchor: tuple[float, np.nda
                 check.nominal_hazard.min_clearance_m,
                 check.worst_hazard.min_clearance_m if out.worst is not None else None,
                 len(out.scenarios),
-                f"{out.reason}; {how}"
+                note=f"{out.reason}; {how}"
                 + (f" (last NLP: {out.steps[-1].nlp_status})" if out.steps else ""),
-                converged, float(np.degrees(check.max_tipoff_rate)))
+                optimal=converged, max_tipoff_rate_deg_s=float(np.degrees(check.max_tipoff_rate)))
             bar.update(1)
     finally:
         bar.close()

@@ -78,9 +78,9 @@ class TradePoint:
     nominal_min_clearance_m: float | None
     worst_min_clearance_m: float | None
     n_scenarios: int
-    max_tipoff_rate_deg_s: float | None = None  # verified, nominal and worst case
     note: str = ""
     optimal: bool = False  # the last design NLP converged (else feasible, not shown optimal)
+    max_tipoff_rate_deg_s: float | None = None  # verified, nominal and worst case
 
 
 @dataclass(frozen=True)

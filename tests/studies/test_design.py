@@ -186,3 +186,25 @@ def test_trust_region_solve_finds_the_edge_of_a_clearance_cliff():
     sol = trust_region_solve(nlp, np.array([9.0]))
     assert sol.success
     assert sol.x[0] == pytest.approx(x_star, abs=1e-5)
+
+
+def test_trade_curve_points_against_the_closed_form():
+    """Margin r = 0.10 m + delta (design_infeasible.yaml's bounds, delta <= 0.10 m): least
+    energy k (r - 0.10)^2 / 2 at each r, every point converged."""
+    sets = ["design.requirements.min_clearance_m=0.15", "design.trade_margins_m=[0.18,0.12]"]
+    r = run_design(load_problem(VER / "design_infeasible.yaml", sets))
+    assert r.feasible and len(r.trade) == 2
+    for p, margin in zip(r.trade, (0.18, 0.12), strict=True):
+        assert p.feasible and p.optimal and isinstance(p.note, str)
+        assert p.required_margin_m == margin
+        assert p.energy == pytest.approx(0.5 * 1.0e6 * (margin - GAP0) ** 2, rel=2e-3)
+    assert "upper bound" not in "\n".join(console_design(r))
+
+
+@pytest.mark.slow
+def test_trade_curve_point_beyond_the_bounds_is_infeasible_not_a_design():
+    sets = ["design.requirements.min_clearance_m=0.15", "design.trade_margins_m=[0.25]"]
+    r = run_design(load_problem(VER / "design_infeasible.yaml", sets))
+    (p,) = r.trade
+    assert not p.feasible and not p.optimal and p.energy is None
+    assert "-> infeasible" in console_design(r)[-1]
