@@ -26,6 +26,9 @@ def _assessment(a: Assessment, box_names: tuple[str, ...]) -> dict[str, Any]:
             "worst_min_clearance_m": a.worst_hazard.min_clearance_m,
             "worst_search_min_clearance_m": a.worst_search_value,
             "worst_case": dict(zip(box_names, a.worst_theta.tolist(), strict=True)),
+            "max_tipoff_rate_deg_s": float(np.degrees(a.max_tipoff_rate)),
+            "tipoff": {"nominal": [b.as_summary() for b in a.nominal_tipoff],
+                       "worst": [b.as_summary() for b in a.worst_tipoff]},
             "nominal": a.nominal_hazard.as_summary(), "worst": a.worst_hazard.as_summary()}
 
 
@@ -55,6 +58,8 @@ def summary_entries(r: DesignResult) -> dict[str, Any]:
         "worst_min_clearance_m": d.worst_hazard.min_clearance_m,
         "energy_J": d.energy,
         "peak_spring_force_N": d.peak_force,
+        "max_tipoff_rate_deg_s": float(np.degrees(d.max_tipoff_rate)),
+        "requirements": dict(r.requirements),
         "robust": r.robust,
         "scenarios": [dict(zip(r.box_names, np.asarray(w).tolist(), strict=True))
                       for w in r.scenarios],
@@ -62,6 +67,7 @@ def summary_entries(r: DesignResult) -> dict[str, Any]:
                     "variables": dict(zip(r.variables, s.x.tolist(), strict=True)),
                     "objective": s.objective_value, "nlp_status": s.nlp_status,
                     "nlp_iterations": s.nlp_iterations, "nlp_s": s.nlp_seconds,
+                    "nlp_attempts": list(s.nlp_attempts),
                     "worst_search_value_m": s.worst_value, "worst_s": s.worst_seconds}
                    for s in r.steps],
         "final_worst_case": _assessment(d, r.box_names),
@@ -70,7 +76,9 @@ def summary_entries(r: DesignResult) -> dict[str, Any]:
                          "energy_J": p.energy,
                          "nominal_min_clearance_m": p.nominal_min_clearance_m,
                          "worst_min_clearance_m": p.worst_min_clearance_m,
-                         "scenarios": p.n_scenarios, "optimal": p.optimal, "note": p.note}
+                         "max_tipoff_rate_deg_s": p.max_tipoff_rate_deg_s,
+                         "scenarios": p.n_scenarios, "optimal": p.optimal,
+                         "nlp_converged": p.optimal, "note": p.note}
                         for p in r.trade],
         "solver": dict(r.solver),
         "integrator": {"search": r.search_settings.as_dict(),
@@ -113,18 +121,19 @@ def trade_figure(r: DesignResult) -> Figure:
     """Least stored energy against required margin, each design's worst case beside it."""
     fig = Figure(figsize=(10, 4.2))
     ax, ax2 = fig.subplots(1, 2)
-    ok = [p for p in r.trade if p.feasible]
+    ok = [p for p in r.trade if p.feasible and p.optimal]
     if ok:
         ax.plot([p.required_margin_m for p in ok], [p.energy / 1e3 for p in ok], "o-",
-                label="least-energy design")
+                label="least-energy design (NLP converged)")
         ax2.plot([p.required_margin_m for p in ok], [p.worst_min_clearance_m for p in ok],
                  "o-", label="worst case (verified)")
         ax2.plot([p.required_margin_m for p in ok], [p.nominal_min_clearance_m for p in ok],
                  "s--", label="nominal (verified)")
-    loose = [p for p in ok if not p.optimal]
+    loose = [p for p in r.trade if p.feasible and not p.optimal]
     if loose:
-        ax.plot([p.required_margin_m for p in loose], [p.energy / 1e3 for p in loose], "o",
-                mfc="w", color="C1", label="feasible, NLP not converged (not shown optimal)")
+        ax.plot([p.required_margin_m for p in loose], [p.energy / 1e3 for p in loose], "v",
+                mfc="w", color="C1", ls="none",
+                label="NLP not converged: a feasible upper bound, not a design")
     for p in r.trade:
         if not p.feasible:
             ax.axvline(p.required_margin_m, color="C3", ls=":", label="infeasible")
@@ -150,12 +159,13 @@ def _trade_csv(r: DesignResult, path: Path) -> None:
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(["required_margin [m]", "feasible", "energy [J]",
                     "nominal_min_clearance [m]", "worst_min_clearance [m]", "scenarios",
-                    *[f"{v}" for v in r.variables]])
+                    "nlp_converged", *[f"{v}" for v in r.variables]])
         for p in r.trade:
             xs = [] if p.x is None else [f"{v:.10g}" for v in p.x]
             w.writerow([f"{p.required_margin_m:.10g}", p.feasible,
                         "" if p.energy is None else f"{p.energy:.10g}",
-                        p.nominal_min_clearance_m, p.worst_min_clearance_m, p.n_scenarios, *xs])
+                        p.nominal_min_clearance_m, p.worst_min_clearance_m, p.n_scenarios,
+                        p.optimal, *xs])
 
 
 def write_design(result: DesignResult, folder: Path) -> dict[str, Any]:
@@ -181,6 +191,7 @@ def console_design(result: DesignResult) -> list[str]:
              f"{d.nominal_hazard.min_clearance_m:.4f} m, worst case "
              f"{d.worst_hazard.min_clearance_m:.4f} m (verified at tight tolerance); "
              f"energy {d.energy:.1f} J, peak spring force {d.peak_force / 1e3:.1f} kN; "
+             f"largest tip-off rate {np.degrees(d.max_tipoff_rate):.3f} deg/s; "
              f"{len(result.scenarios)} scenario(s)"]
     if result.best_margin_m is not None:
         lines.append(f"  margin reached: {result.best_margin_m:.4f} m")
@@ -192,6 +203,7 @@ def console_design(result: DesignResult) -> list[str]:
     for pt in result.trade:
         lines.append(f"  trade: margin {pt.required_margin_m:.3f} m -> "
                      + (f"{pt.energy:.1f} J (worst {pt.worst_min_clearance_m:.4f} m)"
-                        + ("" if pt.optimal else ", not shown optimal")
+                        + ("" if pt.optimal else ", NLP not converged: an upper bound, "
+                           "not a design")
                         if pt.feasible else "infeasible"))
     return lines

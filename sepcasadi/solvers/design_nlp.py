@@ -14,6 +14,9 @@ by hand) is needed. Entries outside a strap-on's interval are a large
 constant (never active); every clearance constraint is capped at
 ``CAP`` (scaled) so that their slacks stay of order one.
 
+With a tip-off limit ``L`` [rad/s] each strap-on's tip-off rate ``q(x, w_s)``
+(the clearance Function's third output) is bounded: ``-1 <= q / L <= 1``.
+
 Objectives (``kind``):
 
 - ``energy``: ``min E(x) / E_ref`` s.t. ``e >= r``, ``a >= r_clear``,
@@ -34,7 +37,7 @@ cost ``n`` gradients per iteration).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import casadi as ca
@@ -76,7 +79,7 @@ class DesignFunctions:
     Attributes
     ----------
     clearance
-        ``(x, w) -> (entries [m], at_clear [m])``, columns.
+        ``(x, w) -> (entries [m], at_clear [m][, tip-off rates [rad/s]])``, columns.
     energy
         ``x -> stored spring energy [J]``.
     forces
@@ -104,6 +107,7 @@ class DesignSolution:
     max_violation: float  # largest constraint violation at x (scaled units)
     iterations: int
     seconds: float
+    attempts: tuple[str, ...] = ()  # every IPOPT run behind this solution, when several
 
 
 @dataclass(frozen=True)
@@ -125,12 +129,15 @@ class DesignNLP:
         return np.clip((np.asarray(x, dtype=float) - self.lower) / (self.upper - self.lower),
                        0.0, 1.0)
 
-    def solve(self, x0: np.ndarray, required: float = 0.0,
-              t0: float | None = None) -> DesignSolution:
-        """IPOPT from ``x0`` for required margin ``required`` [m] (not used by max_margin)."""
+    def solve(self, x0: np.ndarray, required: float = 0.0, t0: float | None = None,
+              box: tuple[np.ndarray, np.ndarray] | None = None) -> DesignSolution:
+        """IPOPT from ``x0`` for required margin ``required`` [m] (not used by max_margin);
+        ``box``: bounds of the unit-box coordinates inside [0, 1] (default [0, 1])."""
         n = len(self.lower)
         z0 = self.unit(x0)
-        lbx, ubx = np.zeros(n), np.ones(n)
+        lbx, ubx = (np.zeros(n), np.ones(n)) if box is None else (
+            np.asarray(box[0], float), np.asarray(box[1], float))
+        z0 = np.clip(z0, lbx, ubx)
         if self.kind != "energy":
             z0 = np.append(z0, 0.0 if t0 is None else t0)
             lbx, ubx = np.append(lbx, -np.inf), np.append(ubx, np.inf)
@@ -152,11 +159,49 @@ class DesignNLP:
             max_violation=viol, iterations=int(stats.get("iter_count", -1)), seconds=seconds)
 
 
+def trust_region_solve(nlp: DesignNLP, x0: np.ndarray, required: float = 0.0,
+                       radius: float = 0.1, max_solves: int = 10) -> DesignSolution:
+    """IPOPT in a box of half-width ``radius`` (unit coordinates) around ``x0``, moved
+    to each solution and widened while the solves converge, halved when one fails.
+
+    Why: the clearance can fall off a cliff within a fraction of the design
+    range, and IPOPT's first (L-BFGS) steps from a far start cross it and
+    stall on the other side. In a box small enough, the start's side of the
+    cliff is all IPOPT sees. A solution is the problem's own (a KKT point of
+    the full NLP, returned with IPOPT's status) only when it converged with no
+    box side that is not a bound of the full problem active (within 1e-6);
+    else the last converged box solution is returned with ``success`` False.
+    """
+    u = nlp.unit(x0)
+    r = float(radius)
+    last: DesignSolution | None = None
+    seconds, iterations = 0.0, 0
+    x = np.asarray(x0, dtype=float)
+    for _ in range(max_solves):
+        lo, hi = np.maximum(0.0, u - r), np.minimum(1.0, u + r)
+        sol = nlp.solve(x, required, box=(lo, hi))
+        seconds, iterations = seconds + sol.seconds, iterations + sol.iterations
+        if not sol.success:
+            r *= 0.5
+            continue
+        v = nlp.unit(sol.x)
+        inner = ((lo > 0) & (v - lo < 1e-6)) | ((hi < 1) & (hi - v < 1e-6))
+        if not inner.any():
+            return replace(sol, seconds=seconds, iterations=iterations)
+        last, u, x, r = sol, v, sol.x, min(2.0 * r, 1.0)
+    if last is None:
+        return replace(sol, seconds=seconds, iterations=iterations)
+    return replace(last, status=f"trust region not converged in {max_solves} solves "
+                   f"(last: {last.status})", success=False, seconds=seconds,
+                   iterations=iterations)
+
+
 def build_design_nlp(fun: DesignFunctions, scenarios: np.ndarray, kind: str = "energy",
                      clear_required: float | None = None, force_limit: float | None = None,
                      budget_energy: float | None = None, budget_force: float | None = None,
                      energy_ref: float = 1.0, force_ref: float = 1.0,
-                     ipopt_options: dict[str, Any] | None = None) -> DesignNLP:
+                     ipopt_options: dict[str, Any] | None = None,
+                     tipoff_limit: float | None = None) -> DesignNLP:
     """Build (do not solve) the design NLP over ``scenarios`` (rows: points ``w``).
 
     Parameters
@@ -178,6 +223,9 @@ def build_design_nlp(fun: DesignFunctions, scenarios: np.ndarray, kind: str = "e
         Scales of the energy and force terms (e.g. the paper design's).
     ipopt_options
         Merged over :data:`DESIGN_IPOPT`.
+    tipoff_limit
+        [rad/s] limit of each strap-on's tip-off rate (None: none; the
+        clearance Function must then have its third output).
     """
     if kind not in KINDS:
         raise ValueError(f"kind must be one of {KINDS}, not {kind!r}")
@@ -196,11 +244,15 @@ def build_design_nlp(fun: DesignFunctions, scenarios: np.ndarray, kind: str = "e
         lbg.extend([lo] * expr.size1())
         ubg.extend([hi] * expr.size1())
 
+    if tipoff_limit is not None and fun.clearance.n_out() < 3:
+        raise ValueError("a tip-off limit needs the clearance Function's tip-off output")
     for w in np.atleast_2d(scenarios):
-        entries, at_clear = fun.clearance(x, ca.DM(w))
+        entries, at_clear, *rates = fun.clearance(x, ca.DM(w))
         add(ca.fmin((entries - floor) / LENGTH_SCALE, CAP), 0.0, np.inf)
         if clear_required is not None:
             add((at_clear - clear_required) / LENGTH_SCALE, 0.0, np.inf)
+        if tipoff_limit is not None:
+            add(rates[0] / tipoff_limit, -1.0, 1.0)
     forces = fun.forces(x)
     if force_limit is not None:
         add(forces / force_limit, -np.inf, 1.0)

@@ -30,9 +30,28 @@ falls short, the NLP's requirement is raised by the shortfall and the
 design re-solved (``max_polish`` times), never reported failing its own
 check.
 
+Tip-off rate. With ``requirements.max_tipoff_rate_deg_s`` every strap-on's
+tip-off rate (:mod:`sepcasadi.studies.design_tipoff`) is bounded in every
+scenario of the NLP and enters the worst-case search; the re-simulation
+computes it exactly and, should it exceed the limit (beyond the
+certificate's tolerance), the NLP's limit is lowered by the excess and the
+design re-solved, as for the clearance.
+
 Infeasible. If the NLP finds no design within the bounds, the largest
 margin the bounds allow (over the same scenarios, within the other
 requirements) is solved for and reported with ``feasible: False``.
+
+Trade curve. The margins of ``design.trade_margins_m`` are solved nearest
+the study's own first, each warm-started from the nearest converged design
+(with every box point found so far as a scenario); if IPOPT does not
+converge, the design halfway between is solved first (continuation in the
+margin, two halvings at most). Each solve tries the warm start, the best
+candidate start (default and cautious settings), then trust-region solves
+from both (:func:`~sepcasadi.solvers.design_nlp.trust_region_solve`: IPOPT
+in a small box moved along, so that it cannot jump across the clearance
+cliff). A point where none converges is reported with
+``optimal`` (``nlp_converged``) False: a feasible upper bound of the least
+energy, not a design.
 """
 
 from __future__ import annotations
@@ -45,7 +64,7 @@ import numpy as np
 
 from sepcasadi.errors import IntegrationError, NumericalFailure, ProblemError
 from sepcasadi.model.build import build_model
-from sepcasadi.problem.schema import Problem, Simulation
+from sepcasadi.problem.schema import Problem
 from sepcasadi.runtime.hazard import HazardEvaluator, hazard_metric
 from sepcasadi.runtime.progress import SILENT, Progress
 from sepcasadi.runtime.settings import IntegratorSettings
@@ -60,16 +79,12 @@ from sepcasadi.studies.design_result import (
     DesignResult,
     TradePoint,
 )
-from sepcasadi.studies.design_setup import DesignSetup, build_design
+from sepcasadi.studies.design_setup import TIPOFF_LENGTH, DesignSetup, build_design
+from sepcasadi.studies.design_tipoff import TipoffCheck
 from sepcasadi.studies.design_worst import worst_at
+from sepcasadi.studies.worst_case import accurate_simulation
 
 __all__ = ["DesignOptions", "DesignResult", "run_design"]
-
-
-def _accurate(sim: Simulation, tight: float = 1e-10) -> Simulation:
-    """``sim`` at tight tolerance on CasADi's VM (the check is independent of the search)."""
-    return sim.model_copy(update={"rtol": min(sim.rtol, tight), "atol": min(sim.atol, tight),
-                                  "compiled": False})
 
 
 def _box(problem: Problem, model) -> UncertainBox:
@@ -84,12 +99,13 @@ class _Verifier:
 
     def __init__(self, problem: Problem, setup: DesignSetup) -> None:
         self.setup = setup
-        self.sim = _accurate(problem.simulation)
+        self.sim = accurate_simulation(problem.simulation)
         try:
             self.integrator = make_integrator(setup.model, self.sim)
         except IntegrationError as exc:
             raise NumericalFailure(str(exc)) from None
         self.hazard = HazardEvaluator.of(setup.model, problem.simulation.n_output)
+        self.tipoff = TipoffCheck(setup.model)
 
     def run(self, x: np.ndarray, w: np.ndarray, what: str):
         try:
@@ -106,7 +122,9 @@ class _Verifier:
         forces = np.array(su.functions.forces(x)).ravel()
         return Assessment(np.asarray(x, float).copy(), float(su.functions.energy(x)),
                           float(forces.max()), nominal, worst, h_nom, h_w,
-                          np.asarray(worst_theta, float).copy(), worst_value)
+                          np.asarray(worst_theta, float).copy(), worst_value,
+                          self.tipoff.at_release(nominal, h_nom),
+                          self.tipoff.at_release(worst, h_w))
 
 
 def _with_compiled(problem: Problem, compiled: bool | None) -> Problem:
@@ -121,7 +139,8 @@ def _best_margin(loop: Loop, scenarios: list[np.ndarray], x0: np.ndarray) -> Des
     d = loop.setup.design
     nlp = build_design_nlp(loop.setup.functions, np.array(scenarios), "max_margin",
                            d.requirements.clearance_at_clear_m,
-                           d.requirements.peak_spring_force, ipopt_options=loop.ipopt)
+                           d.requirements.peak_spring_force, ipopt_options=loop.ipopt,
+                           tipoff_limit=loop.tipoff_limit)
     return nlp.solve(x0)
 
 
@@ -134,6 +153,16 @@ def _verified(check: Assessment, target: float, r_clear: float | None) -> float:
         got = min(got, min(b.clearance_at_clear_m for h in hazards for b in h.bodies)
                   - r_clear + target)
     return got
+
+
+def _tipoff_excess(loop: Loop, check: Assessment) -> float:
+    """[rad/s] by how much the verified tip-off rate exceeds the limit beyond the
+    tolerance (the certificate's, in the shifted units of
+    :func:`~sepcasadi.studies.design_setup.worst_case_family`); 0 if within."""
+    lim = loop.setup.tipoff_limit
+    if lim is None:
+        return 0.0
+    return max(0.0, check.max_tipoff_rate - lim * (1.0 + loop.tolerance / TIPOFF_LENGTH))
 
 
 def _polished(loop: Loop, verifier: _Verifier, required: float, x0: np.ndarray,
@@ -150,9 +179,14 @@ def _polished(loop: Loop, verifier: _Verifier, required: float, x0: np.ndarray,
         check = verifier.assess(out.x, out.worst.theta, out.worst.value)
         target = out.margin if loop.kind == "max_margin" else required
         got = _verified(check, target, loop.setup.design.requirements.clearance_at_clear_m)
-        if got >= target - loop.tolerance:
+        excess = _tipoff_excess(loop, check)
+        if got >= target - loop.tolerance and excess == 0.0:
             return out, check
-        pad += target - got + loop.tolerance
+        if got < target - loop.tolerance:
+            pad += target - got + loop.tolerance
+        if excess > 0.0:  # the NLP's sampled rate fell short of the exact one
+            loop = replace(loop, tipoff_limit=loop.tipoff_limit - excess
+                           - loop.setup.tipoff_limit * loop.tolerance / TIPOFF_LENGTH)
         x0, scenarios, warm = out.x, list(out.scenarios), True
     else:
         out = LoopOutcome(False, "the verified margin stays below the requirement after "
@@ -163,25 +197,66 @@ def _polished(loop: Loop, verifier: _Verifier, required: float, x0: np.ndarray,
     return out, verifier.assess(out.x, out.worst.theta, out.worst.value)
 
 
-def _trade(loop: Loop, verifier: _Verifier, margins, x0, scenarios,
-           max_polish: int, progress: Progress) -> tuple[TradePoint, ...]:
-    points = []
+def _converged(out: LoopOutcome) -> bool:
+    return out.feasible and bool(out.steps) and out.steps[-1].nlp_status in SUCCESS_STATUSES
+
+
+def _continued(loop: Loop, verifier: _Verifier, start: tuple[float, np.ndarray], required: float,
+               scenarios: list[np.ndarray], max_polish: int,
+               depth: int = 2) -> tuple[LoopOutcome, Assessment, list[float]]:
+    """The design at ``required`` warm-started from a converged design ``start = (its
+    margin, x)``; if IPOPT does not converge, continuation in the margin: the design
+    halfway first (up to ``depth`` halvings), then this one from it. Returns the
+    outcome, its assessment and the intermediate margins solved."""
+    out, check = _polished(loop, verifier, required, start[1], scenarios, max_polish,
+                           warm=True)
+    if _converged(out) or depth == 0 or abs(required - start[0]) < 1e-4:
+        return out, check, []
+    half = 0.5 * (start[0] + required)
+    mid, _, path = _continued(loop, verifier, start, half, scenarios, max_polish, depth - 1)
+    if not _converged(mid):
+        return out, check, path + [half]
+    again, check2, rest = _continued(loop, verifier, (half, mid.x), required,
+                                     list(mid.scenarios), max_polish, depth - 1)
+    steps = out.steps + mid.steps + again.steps
+    if _converged(again) or not out.feasible:
+        return replace(again, steps=steps), check2, path + [half] + rest
+    return replace(out, steps=steps), check, path + [half] + rest
+
+
+def _trade(loop: Loop, verifier: _Verifier, margins, anchor: tuple[float, np.ndarray],
+           scenarios, max_polish: int, progress: Progress) -> tuple[TradePoint, ...]:
+    """The trade curve: each margin from the nearest converged design (the study's own
+    first), by :func:`_continued`; every box point found is kept as a scenario."""
+    order = sorted(range(len(margins)), key=lambda i: abs(float(margins[i]) - anchor[0]))
+    anchors = [anchor]
+    scen = [np.asarray(w, float) for w in scenarios]
+    points: dict[int, TradePoint] = {}
     bar = progress.task("trade curve", len(margins))
     try:
-        for r in margins:
-            out, check = _polished(loop, verifier, float(r), x0, list(scenarios), max_polish,
-                                   warm=True)
-            points.append(TradePoint(
-                float(r), out.feasible, out.x.copy(), check.energy if out.feasible else None,
+        for i in order:
+            r = float(margins[i])
+            start = min(anchors, key=lambda a: abs(a[0] - r))
+            out, check, path = _continued(loop, verifier, start, r, list(scen), max_polish)
+            converged = _converged(out)
+            if converged:
+                anchors.append((r, out.x.copy()))
+            scen += [w for w in out.scenarios if not any(np.allclose(w, v) for v in scen)]
+            how = (f"warm start from the {start[0]:.3f} m design"
+                   + (f", continuation via {', '.join(f'{m:.3f}' for m in path)} m"
+                      if path else ""))
+            points[i] = TradePoint(
+                r, out.feasible, out.x.copy(), check.energy if out.feasible else None,
                 check.nominal_hazard.min_clearance_m,
                 check.worst_hazard.min_clearance_m if out.worst is not None else None,
                 len(out.scenarios),
-                out.reason + (f" (last NLP: {out.steps[-1].nlp_status})" if out.steps else ""),
-                bool(out.steps) and out.steps[-1].nlp_status in SUCCESS_STATUSES))
+                note=f"{out.reason}; {how}"
+                + (f" (last NLP: {out.steps[-1].nlp_status})" if out.steps else ""),
+                optimal=converged, max_tipoff_rate_deg_s=float(np.degrees(check.max_tipoff_rate)))
             bar.update(1)
     finally:
         bar.close()
-    return tuple(points)
+    return tuple(points[i] for i in range(len(margins)))
 
 
 def run_design(problem: Problem, options: DesignOptions | None = None,
@@ -228,7 +303,7 @@ def run_design(problem: Problem, options: DesignOptions | None = None,
     tic = time.perf_counter()
     trade = ()
     if opts.trade and d.trade_margins_m and loop.kind == "energy":
-        trade = _trade(loop, verifier, d.trade_margins_m, out.x, out.scenarios,
+        trade = _trade(loop, verifier, d.trade_margins_m, (required, out.x), out.scenarios,
                        opts.max_polish, progress)
     clock["trade_s"] = time.perf_counter() - tic
     return DesignResult(
@@ -241,4 +316,5 @@ def run_design(problem: Problem, options: DesignOptions | None = None,
         box_names=setup.box.names, scenarios=tuple(out.scenarios),
         steps=tuple(out.steps), trade=trade, robust=bool(setup.box.names),
         search_settings=opts.search, verify_settings=IntegratorSettings.of(verifier.sim),
-        solver=MappingProxyType(loop.solver_info(out)), timings_s=MappingProxyType(clock))
+        solver=MappingProxyType(loop.solver_info(out)), timings_s=MappingProxyType(clock),
+        requirements=MappingProxyType(d.requirements.model_dump()))

@@ -6,6 +6,7 @@ certificate is.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
@@ -13,9 +14,14 @@ import numpy as np
 
 from sepcasadi.runtime.progress import Progress
 from sepcasadi.solvers.box import UncertainBox
-from sepcasadi.solvers.design_nlp import DesignNLP, DesignSolution, build_design_nlp
+from sepcasadi.solvers.design_nlp import (
+    DesignNLP,
+    DesignSolution,
+    build_design_nlp,
+    trust_region_solve,
+)
 from sepcasadi.studies.design_result import DesignOptions, DesignStep
-from sepcasadi.studies.design_setup import DesignSetup
+from sepcasadi.studies.design_setup import TIPOFF_LENGTH, DesignSetup
 from sepcasadi.studies.design_worst import WorstAtDesign, WorstOptions, worst_at
 
 FEASIBLE_VIOLATION = 1e-6  # scaled constraint violation of an accepted NLP end point
@@ -55,6 +61,9 @@ class Loop:
     force_ref: float
     ipopt: dict | None
     progress: Progress
+    #: [rad/s] the NLP's tip-off limit: the requirement's, lowered by a verified
+    #: shortfall (:func:`sepcasadi.studies.design._polished`); None: no limit
+    tipoff_limit: float | None = None
 
     @classmethod
     def of(cls, setup: DesignSetup, opts: DesignOptions, progress: Progress) -> Loop:
@@ -64,7 +73,7 @@ class Loop:
         energy_ref = max(float(setup.functions.energy(mid)), 1e-12)
         force_ref = max(float(np.max(np.array(setup.functions.forces(mid)))), 1e-12)
         return cls(setup, d.objective, opts.tolerance, opts.worst, d.max_scenarios,
-                   energy_ref, force_ref, opts.ipopt, progress)
+                   energy_ref, force_ref, opts.ipopt, progress, setup.tipoff_limit)
 
     def build(self, scenarios: Sequence[np.ndarray], extra: dict | None = None) -> DesignNLP:
         """The design NLP over ``scenarios`` (``extra``: further IPOPT options)."""
@@ -75,7 +84,8 @@ class Loop:
             self.setup.functions, np.array(scenarios).reshape(len(scenarios), -1), self.kind,
             req.clearance_at_clear_m, req.peak_spring_force,
             budget.energy if budget else None, budget.peak_spring_force if budget else None,
-            self.energy_ref, self.force_ref, {**(self.ipopt or {}), **(extra or {})})
+            self.energy_ref, self.force_ref, {**(self.ipopt or {}), **(extra or {})},
+            self.tipoff_limit)
 
     def worst(self, x: np.ndarray, known: Sequence[np.ndarray],
               target: float) -> WorstAtDesign:
@@ -112,15 +122,22 @@ def _seen(w: np.ndarray, scenarios: Sequence[np.ndarray]) -> bool:
 def margin_at(loop: Loop, x: np.ndarray, scenarios: Sequence[np.ndarray],
               target: float) -> float:
     """Grid metric of design ``x``: its least entry over ``scenarios`` [m], the
-    clearance when clear shifted by ``target - clearance_at_clear_m`` if required."""
+    clearance when clear shifted by ``target - clearance_at_clear_m`` if required,
+    the tip-off rates shifted as in :func:`~sepcasadi.studies.design_setup.worst_case_family`
+    (against the NLP's limit) if limited."""
     fun = loop.setup.functions
     r_clear = loop.setup.design.requirements.clearance_at_clear_m
+    lim = loop.tipoff_limit
     worst = np.inf
     for w in scenarios:
-        entries, at_clear = (np.array(v).ravel() for v in fun.clearance(x, np.reshape(w, (-1, 1))))
+        entries, at_clear, *rates = (np.array(v).ravel()
+                                     for v in fun.clearance(x, np.reshape(w, (-1, 1))))
         worst = min(worst, float(entries.min()))
         if r_clear is not None:
             worst = min(worst, float(at_clear.min()) - r_clear + target)
+        if lim is not None and rates and rates[0].size:
+            worst = min(worst, target
+                        + (lim - float(np.abs(rates[0]).max())) * TIPOFF_LENGTH / lim)
     return worst
 
 
@@ -175,32 +192,70 @@ def _usable(sol: DesignSolution) -> bool:
     return sol.success or sol.max_violation <= FEASIBLE_VIOLATION
 
 
+def _key(loop: Loop, sol: DesignSolution) -> float:
+    """What the NLP minimises, of a solution (to pick the best of several)."""
+    if loop.kind == "max_margin":
+        return -float(sol.t)
+    return _objective(loop.kind, loop.setup, sol.x, sol.t)
+
+
 def _solve(loop: Loop, scen: Sequence[np.ndarray], required: float, x_prev: np.ndarray,
            warm: bool) -> DesignSolution:
-    """The design NLP, warm-started from ``x_prev`` if ``warm``; else, or if that
-    fails, from :func:`start_point` (default, then :data:`CAUTIOUS` settings). If
-    IPOPT fails every time but the start meets every requirement, the start is
-    kept (feasible, not shown optimal): a failed solve is no proof of infeasibility."""
+    """The design NLP until IPOPT converges: from ``x_prev`` if ``warm``, from
+    :func:`start_point` (default, then :data:`CAUTIOUS` settings), then
+    :func:`~sepcasadi.solvers.design_nlp.trust_region_solve` from each. If none
+    converges, the best feasible end point (not shown optimal), else, if the start
+    meets every requirement, the start (feasible, not shown optimal): a failed solve
+    is no proof of infeasibility."""
     nlp = loop.build(scen)
-    if warm:
-        sol = nlp.solve(x_prev, required)
-        if _usable(sol):
-            return sol
-    x0, margin = start_point(loop, required, x_prev, scen)
-    sol = nlp.solve(x0, required)
-    if _usable(sol):
-        return sol
-    # L-BFGS starts from a unit Hessian: its first steps can cross the clearance
-    # cliff (measured: from a feasible start to 1 m of penetration in one step);
-    # a stiffer initial Hessian takes shorter first steps
-    sol = loop.build(scen, CAUTIOUS).solve(x0, required)
-    if _usable(sol) or margin is None:
-        return sol
-    return DesignSolution(x0, margin if loop.kind == "max_margin" else
-                          (float(np.max(np.array(loop.setup.functions.forces(x0))))
-                           if loop.kind == "peak_force" else None),
-                          f"{sol.status}; the feasible start kept", False, False, 0.0,
-                          sol.iterations, sol.seconds)
+    tried: list[DesignSolution] = []
+
+    def attempts():
+        if warm:
+            yield lambda: nlp.solve(x_prev, required)
+        x0, margin = start_point(loop, required, x_prev, scen)
+        starts.append((x0, margin))
+        yield lambda: nlp.solve(x0, required)
+        # L-BFGS starts from a unit Hessian: its first steps can cross the clearance
+        # cliff (measured: from a feasible start to 1 m of penetration in one step);
+        # a stiffer initial Hessian takes shorter first steps, a trust region shorter
+        # still (the costliest: several solves; measured 12-66 s on the paper problem)
+        yield lambda: loop.build(scen, CAUTIOUS).solve(x0, required)
+        if warm:
+            yield lambda: trust_region_solve(nlp, x_prev, required)
+        yield lambda: trust_region_solve(nlp, x0, required)
+
+    starts: list[tuple[np.ndarray, float | None]] = []
+    names = iter(["warm"] * warm + ["best start", "best start, cautious"]
+                 + ["warm, trust region"] * warm + ["best start, trust region"])
+    log: list[str] = []
+    tic = time.perf_counter()
+
+    def done(sol: DesignSolution, status: str | None = None) -> DesignSolution:
+        return replace(sol, status=status or sol.status, attempts=tuple(log),
+                       seconds=time.perf_counter() - tic,
+                       iterations=sum(s.iterations for s in tried))
+
+    for attempt in attempts():
+        sol = attempt()
+        tried.append(sol)
+        log.append(f"{next(names)}: {sol.status} ({sol.iterations} iterations, "
+                   f"{sol.seconds:.1f} s)")
+        if sol.success:
+            return done(sol)
+    usable = [s for s in tried if _usable(s)]
+    if usable:
+        best = min(usable, key=lambda s: _key(loop, s))
+        return done(best, f"{best.status}; best feasible end point of {len(tried)} attempts")
+    x0, margin = starts[-1]
+    sol = next((s for s in tried if s.infeasible), tried[-1])
+    if margin is None:
+        return done(sol)
+    return done(DesignSolution(x0, margin if loop.kind == "max_margin" else
+                               (float(np.max(np.array(loop.setup.functions.forces(x0))))
+                                if loop.kind == "peak_force" else None),
+                               "", False, False, 0.0, 0, 0.0),
+                f"{sol.status}; the feasible start kept")
 
 
 def robust_loop(loop: Loop, required: float, x0: np.ndarray,
@@ -225,7 +280,7 @@ def robust_loop(loop: Loop, required: float, x0: np.ndarray,
             steps.append(DesignStep(len(scen), sol.x.copy(),
                                     _objective(loop.kind, loop.setup, sol.x, sol.t),
                                     sol.status, sol.iterations, sol.seconds, worst.value,
-                                    worst.theta.copy(), worst.seconds))
+                                    worst.theta.copy(), worst.seconds, sol.attempts))
             bar.update(1)
             margin = worst.value if loop.kind == "max_margin" else None
             if worst.value >= target - loop.tolerance:
