@@ -68,7 +68,7 @@ from sepcasadi.problem.schema import Problem
 from sepcasadi.runtime.hazard import HazardEvaluator, hazard_metric
 from sepcasadi.runtime.progress import SILENT, Progress
 from sepcasadi.runtime.settings import IntegratorSettings
-from sepcasadi.runtime.simulate import make_integrator, simulate
+from sepcasadi.runtime.simulate import make_simulator
 from sepcasadi.solvers.box import UncertainBox, uncertainty_box
 from sepcasadi.solvers.design_nlp import DesignSolution, build_design_nlp
 from sepcasadi.solvers.formulation import SUCCESS_STATUSES
@@ -101,7 +101,7 @@ class _Verifier:
         self.setup = setup
         self.sim = accurate_simulation(problem.simulation)
         try:
-            self.integrator = make_integrator(setup.model, self.sim)
+            self.simulator = make_simulator(setup.model, self.sim)
         except IntegrationError as exc:
             raise NumericalFailure(str(exc)) from None
         self.hazard = HazardEvaluator.of(setup.model, problem.simulation.n_output)
@@ -109,7 +109,7 @@ class _Verifier:
 
     def run(self, x: np.ndarray, w: np.ndarray, what: str):
         try:
-            traj = simulate(self.setup.model, self.setup.p_of(x, w), self.sim, self.integrator)
+            traj = self.simulator(self.setup.p_of(x, w))
         except IntegrationError as exc:
             raise NumericalFailure(f"design: re-simulation of the {what}: {exc}") from None
         return traj, hazard_metric(traj, self.hazard)
