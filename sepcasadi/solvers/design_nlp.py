@@ -196,6 +196,43 @@ def trust_region_solve(nlp: DesignNLP, x0: np.ndarray, required: float = 0.0,
                    iterations=iterations)
 
 
+class _Constraints:
+    """Constraint rows with their bounds, in the order they are added."""
+
+    def __init__(self) -> None:
+        self.g: list[ca.MX] = []
+        self.lbg: list[float] = []
+        self.ubg: list[float] = []
+
+    def add(self, expr: ca.MX, lo: float, hi: float) -> None:
+        self.g.append(expr)
+        self.lbg.extend([lo] * expr.size1())
+        self.ubg.extend([hi] * expr.size1())
+
+
+def _check_design_options(fun: DesignFunctions, kind: str, budget_energy: float | None,
+                          budget_force: float | None, tipoff_limit: float | None) -> None:
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {KINDS}, not {kind!r}")
+    if budget_energy is not None and budget_force is not None:
+        raise ValueError("give at most one of budget_energy, budget_force")
+    if tipoff_limit is not None and fun.clearance.n_out() < 3:
+        raise ValueError("a tip-off limit needs the clearance Function's tip-off output")
+
+
+def _scenario_constraints(cons: _Constraints, fun: DesignFunctions, x: ca.MX,
+                          scenarios: np.ndarray, floor: ca.MX, clear_required: float | None,
+                          tipoff_limit: float | None) -> None:
+    """Per scenario: every hazard entry above ``floor``, the clearance when clear, tip-off."""
+    for w in np.atleast_2d(scenarios):
+        entries, at_clear, *rates = fun.clearance(x, ca.DM(w))
+        cons.add(ca.fmin((entries - floor) / LENGTH_SCALE, CAP), 0.0, np.inf)
+        if clear_required is not None:
+            cons.add((at_clear - clear_required) / LENGTH_SCALE, 0.0, np.inf)
+        if tipoff_limit is not None:
+            cons.add(rates[0] / tipoff_limit, -1.0, 1.0)
+
+
 def build_design_nlp(fun: DesignFunctions, scenarios: np.ndarray, kind: str = "energy",
                      clear_required: float | None = None, force_limit: float | None = None,
                      budget_energy: float | None = None, budget_force: float | None = None,
@@ -227,48 +264,33 @@ def build_design_nlp(fun: DesignFunctions, scenarios: np.ndarray, kind: str = "e
         [rad/s] limit of each strap-on's tip-off rate (None: none; the
         clearance Function must then have its third output).
     """
-    if kind not in KINDS:
-        raise ValueError(f"kind must be one of {KINDS}, not {kind!r}")
-    if budget_energy is not None and budget_force is not None:
-        raise ValueError("give at most one of budget_energy, budget_force")
+    _check_design_options(fun, kind, budget_energy, budget_force, tipoff_limit)
     lower, upper = np.asarray(fun.lower, dtype=float), np.asarray(fun.upper, dtype=float)
     u = ca.MX.sym("u", len(lower))
     x = ca.DM(lower) + u * ca.DM(upper - lower)
     t = ca.MX.sym("t") if kind != "energy" else None
     r = ca.MX.sym("r")
-    floor = t * LENGTH_SCALE if kind == "max_margin" else r
-    g, lbg, ubg = [], [], []
-
-    def add(expr: ca.MX, lo: float, hi: float) -> None:
-        g.append(expr)
-        lbg.extend([lo] * expr.size1())
-        ubg.extend([hi] * expr.size1())
-
-    if tipoff_limit is not None and fun.clearance.n_out() < 3:
-        raise ValueError("a tip-off limit needs the clearance Function's tip-off output")
-    for w in np.atleast_2d(scenarios):
-        entries, at_clear, *rates = fun.clearance(x, ca.DM(w))
-        add(ca.fmin((entries - floor) / LENGTH_SCALE, CAP), 0.0, np.inf)
-        if clear_required is not None:
-            add((at_clear - clear_required) / LENGTH_SCALE, 0.0, np.inf)
-        if tipoff_limit is not None:
-            add(rates[0] / tipoff_limit, -1.0, 1.0)
+    cons = _Constraints()
+    _scenario_constraints(cons, fun, x, scenarios, t * LENGTH_SCALE if kind == "max_margin" else r,
+                          clear_required, tipoff_limit)
     forces = fun.forces(x)
     if force_limit is not None:
-        add(forces / force_limit, -np.inf, 1.0)
+        cons.add(forces / force_limit, -np.inf, 1.0)
     if kind == "peak_force":
-        add(forces / force_ref - t, -np.inf, 0.0)
+        cons.add(forces / force_ref - t, -np.inf, 0.0)
         f = t
     elif kind == "max_margin":
         if budget_energy is not None:
-            add(fun.energy(x) / budget_energy, -np.inf, 1.0)
+            cons.add(fun.energy(x) / budget_energy, -np.inf, 1.0)
         elif budget_force is not None:
-            add(forces / budget_force, -np.inf, 1.0)
+            cons.add(forces / budget_force, -np.inf, 1.0)
         f = -t
     else:
         f = fun.energy(x) / energy_ref
     z = u if t is None else ca.vertcat(u, t)
     opts = {**DESIGN_IPOPT, **(ipopt_options or {})}
-    solver = ca.nlpsol("design", "ipopt", {"x": z, "p": r, "f": f, "g": ca.vertcat(*g)}, opts)
+    solver = ca.nlpsol("design", "ipopt", {"x": z, "p": r, "f": f, "g": ca.vertcat(*cons.g)},
+                       opts)
+    lbg, ubg = cons.lbg, cons.ubg
     return DesignNLP(kind, solver, lower, upper, np.array(lbg), np.array(ubg),
                      len(np.atleast_2d(scenarios)), force_ref, opts)

@@ -63,6 +63,23 @@ def aero_environment(pb, problem: Problem) -> AeroEnvironment:
                            mach * a_snd, q)
 
 
+def _load_inputs(problem: Problem, name: str, env: AeroEnvironment, u_S: ca.SX, form,
+                 make) -> LoadInputs:
+    """Strap-on ``name``'s own dynamic pressure and speed, reference sizes and damping."""
+    cfg = problem.strapons[name]
+    a = cfg.aero
+    speed_sq = ca.dot(u_S, u_S)
+    c_mq = a.damping.C_mq
+    if c_mq is None:  # the same isolated-body estimate as the free-body slopes
+        c_mq = geometry_estimate(a, cfg.surface, problem.environment.mach).damping_C_mq(
+            a.reference_length)
+    return LoadInputs(q=own_dynamic_pressure(env.q, speed_sq, env.speed),
+                      speed=ca.sqrt(speed_sq),
+                      reference_area=make("reference_area", a.reference_area, "m^2"),
+                      reference_length=form.ref.length, moment_reference_x=form.ref.x,
+                      C_mq=make("damping.C_mq", c_mq, "1/rad"))
+
+
 def strapon_aero(pb, problem: Problem, name: str, env: AeroEnvironment, u_S: ca.SX,
                  omega_S: ca.SX, outward_S: ca.SX, d: ca.SX, dx: ca.SX) -> StrapOnAeroLoads:
     """Loads of strap-on ``name`` (Eqs. 9-10 with the paper's calibration).
@@ -112,16 +129,7 @@ def strapon_aero(pb, problem: Problem, name: str, env: AeroEnvironment, u_S: ca.
     c_a_free = make("axial.C_A_free", ax.C_A_free, "-") if fb.C_A is None else fb.C_A
     c_a = k["C_A"] * axial_coefficient(dx, make("axial.C_A_zero_gap", ax.C_A_zero_gap, "-"),
                                        c_a_free, make("axial.decay_length", ax.decay_length, "m"))
-    speed_sq = ca.dot(u_S, u_S)
-    c_mq = a.damping.C_mq
-    if c_mq is None:
-        c_mq = geometry_estimate(a, cfg.surface, problem.environment.mach).damping_C_mq(
-            a.reference_length)
-    li = LoadInputs(q=own_dynamic_pressure(env.q, speed_sq, env.speed),
-                    speed=ca.sqrt(speed_sq),
-                    reference_area=make("reference_area", a.reference_area, "m^2"),
-                    reference_length=form.ref.length, moment_reference_x=form.ref.x,
-                    C_mq=make("damping.C_mq", c_mq, "1/rad"))
+    li = _load_inputs(problem, name, env, u_S, form, make)
     force, moment = aero_force_moment(c_s, c_ym, c_a, outward_S, omega_S, li)
     outs = [(names.output(name, "beta"), beta, "rad"), (names.output(name, "q"), li.q, "Pa"),
             (names.output(name, "C_S"), c_s, "-"), (names.output(name, "C_YM"), c_ym, "-"),
