@@ -249,6 +249,17 @@ def _first_contact(t: np.ndarray, c: np.ndarray, bs: BetweenSamples, k: int) -> 
     return min(hits) if hits else None
 
 
+def _contact_before(t: np.ndarray, bs: BetweenSamples, k: int, t_min: float) -> float:
+    """The zero of row ``k`` before ``t_min``, where it is <= 0 but no contact was found.
+
+    That happens when the minimum, refined next to an end of the hazard
+    interval, is not a local minimum of the whole grid's samples; the sample
+    before ``t_min`` is then > 0 (else a sampled zero would be the contact).
+    """
+    j = max(int(np.searchsorted(t, t_min)) - 1, 0)
+    return bs.root(float(t[j]), t_min, k, 1.0) if t_min > t[j] else t_min
+
+
 def _strapon(traj: Trajectory, i: int, ev: HazardEvaluator,
              bs: BetweenSamples) -> tuple[StraponHazard, list[str]]:
     s, t, lay = traj.model.strapon_names[i], traj.t, ev.layout[i]
@@ -269,6 +280,8 @@ def _strapon(traj: Trajectory, i: int, ev: HazardEvaluator,
     hits = [x for x in [_first_contact(t, c, bs, lay["c"])] + [
         _first_contact(t, np.asarray(traj[key], dtype=float), bs, k)
         for key, k in lay["pairs"].items()] if x is not None]
+    if c_min <= 0 and not any(h <= t_min for h in hits):
+        hits.append(_contact_before(t, bs, lay["c"], t_min))
     plume_key = names.output(s, "clearance_plume")
     plume = None
     if plume_key in traj.model.output_table.names:

@@ -19,8 +19,9 @@ from sepcasadi import names
 from sepcasadi.model.build import build_model
 from sepcasadi.problem.loader import load_problem
 from sepcasadi.runtime.evaluator import make_evaluator
-from sepcasadi.runtime.hazard import hazard_metric
+from sepcasadi.runtime.hazard import _contact_before, _first_contact, _minimum, hazard_metric
 from sepcasadi.runtime.hazard_grid import GridHazardMetric, hazard_expression, hazard_function
+from sepcasadi.runtime.hermite import BetweenSamples
 from sepcasadi.runtime.settings import IntegratorSettings
 from sepcasadi.runtime.simulate import make_integrator, output_grid, simulate
 
@@ -260,3 +261,36 @@ def test_contact_in_a_dip_between_coarse_samples_is_found():
     assert h.collision
     assert h.t_first_contact_s == pytest.approx(_zero(t, c, k), abs=1e-5)
     assert h.min_clearance_m == pytest.approx(float(c.min()), abs=1e-5)
+
+
+class _Analytic(BetweenSamples):
+    """A clearance given in closed form between samples (row 0), for the refinement alone."""
+
+    def __init__(self, fun) -> None:
+        self.fun = fun
+
+    def at(self, t: float) -> np.ndarray:
+        return np.array([float(self.fun(t))])
+
+
+def test_negative_minimum_at_the_interval_end_gets_its_contact():
+    """A dip below zero next to t_release that is no local minimum of the whole grid.
+
+    The samples either side of the narrow dip (0.3 mm deep parabola plus a
+    4 mm Gaussian) are on the parabola's falling side, so the dip-contact
+    search skips it, but the interval's minimum finds it below zero: the
+    contact must then be the zero before that minimum (reference: the first
+    sign change of a 1 us numpy grid of the same function).
+    """
+    def c_of(t):
+        t = np.asarray(t, dtype=float)
+        return 0.0003 + 5 * (t - 0.095) ** 2 - 0.004 * np.exp(-(((t - 0.1075) / 0.0012) ** 2))
+
+    t = np.round(np.arange(0, 0.3001, 0.005), 10)
+    c, bs = c_of(t), _Analytic(c_of)
+    c_min, t_min = _minimum(t, c, bs, 0, 0.101, 0.25)
+    assert c_min < 0
+    assert _first_contact(t, c, bs, 0) is None  # precondition: the dip search misses it
+    fine = np.arange(0.101, 0.25, 1e-6)
+    k = int(np.argmax(c_of(fine) <= 0))
+    assert _contact_before(t, bs, 0, t_min) == pytest.approx(fine[k], abs=2e-6)
