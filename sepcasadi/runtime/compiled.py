@@ -220,10 +220,16 @@ def _library(stem: str, fun: ca.Function,
 def _keyed_library(stem: str, fingerprint: str,
                    sources: Callable[[], dict[str, tuple[str, str]]],
                    generators: Sequence[Callable]) -> Path:
-    """:func:`_library` keyed on ``fingerprint`` (a serialised Function) instead."""
+    """:func:`_library` keyed on ``fingerprint`` (a serialised Function) instead.
+
+    The key also holds the values the generators' source only names (the
+    optimisation flags, the output map's text substitutions): a change of
+    those must not find the old library.
+    """
     compiler = require_compiler()
     h = hashlib.sha256()
     for part in (compiler.path, compiler.version, " ".join(BASE_FLAGS), ca.__version__, stem,
+                 repr((FAST_OPT, LARGE_OPT, _INLINE_MIN_MAX)),
                  *(inspect.getsource(g) for g in generators)):
         h.update(f"{part}\n".encode())
     h.update(fingerprint.encode())

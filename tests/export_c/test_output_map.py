@@ -99,3 +99,25 @@ def test_buffers_refuse_functions_of_another_grid(short):
     other = make_integrator(model, sim, np.linspace(0.0, 0.9, 91))
     with pytest.raises(ValueError, match="xf has 3510 entries, the output grid needs 7020"):
         simulate(model, model.params.nominal(), sim, other)
+
+
+@needs_cc
+def test_cache_key_holds_the_values_the_generators_only_name(monkeypatch):
+    """Changing the optimisation flags or the text substitutions changes the library key."""
+    from sepcasadi.runtime import compiled
+
+    keys: list[str] = []
+    monkeypatch.setattr(compiled, "aliased_library", lambda stem, key, build: keys.append(key))
+
+    def key() -> str:
+        compiled._keyed_library("probe", "fingerprint", dict, (output_map_sources,))
+        return keys[-1]
+
+    base = key()
+    assert key() == base
+    monkeypatch.setattr(compiled, "LARGE_OPT", "-O0")
+    assert key() != base
+    monkeypatch.undo()
+    monkeypatch.setattr(compiled, "aliased_library", lambda stem, key, build: keys.append(key))
+    monkeypatch.setattr(compiled, "_INLINE_MIN_MAX", (("fmin(x, y)", "x"),))
+    assert key() != base
