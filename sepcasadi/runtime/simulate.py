@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -186,6 +187,7 @@ class _Buffers:
         for what, (got, want) in sizes.items():
             if got != want:  # a buffer of another size would be read or written in part
                 raise ValueError(f"{what} has {got} entries, the output grid needs {want}")
+        self._lock = threading.Lock()
         self.t = np.ascontiguousarray(grid, dtype=float)
         self.p = np.zeros(model.f.size1_in(2))
         self.X = np.zeros((n, nx))
@@ -213,17 +215,29 @@ class _Buffers:
             raise RuntimeError(f"{what} returned {buf.ret()}")
 
     def run(self, p: np.ndarray, plugin: str) -> tuple[np.ndarray, np.ndarray]:
-        """States (n, nx) and outputs (n, ny) at ``p``, fresh arrays (IntegrationError)."""
-        self.p[:] = p
-        self._eval(self._x0, "x0")
+        """States (n, nx) and outputs (n, ny) at ``p``, fresh arrays (IntegrationError).
+
+        Raises ValueError for a ``p`` of another shape (it would broadcast) and
+        RuntimeError when called again before a run ends (from another thread).
+        """
+        if np.shape(p) != self.p.shape:
+            raise ValueError(f"p has shape {np.shape(p)}; the model has {self.p.size} parameters")
+        if not self._lock.acquire(blocking=False):
+            raise RuntimeError("a Simulator was called from two threads at once; use one per "
+                               "thread")
         try:
-            self._eval(self._integ, "the integrator")
-        except RuntimeError as exc:
-            raise _failure(plugin, exc) from None
-        if not np.all(np.isfinite(self.X)):
-            raise IntegrationError("integrator returned non-finite states")
-        self._eval(self._outputs, "the outputs")
-        return self.X.copy(), self.Y.copy()
+            self.p[:] = p
+            self._eval(self._x0, "x0")
+            try:
+                self._eval(self._integ, "the integrator")
+            except RuntimeError as exc:
+                raise _failure(plugin, exc) from None
+            if not np.all(np.isfinite(self.X)):
+                raise IntegrationError("integrator returned non-finite states")
+            self._eval(self._outputs, "the outputs")
+            return self.X.copy(), self.Y.copy()
+        finally:
+            self._lock.release()
 
 
 @dataclass(frozen=True)

@@ -121,3 +121,19 @@ def test_cache_key_holds_the_values_the_generators_only_name(monkeypatch):
     monkeypatch.setattr(compiled, "aliased_library", lambda stem, key, build: keys.append(key))
     monkeypatch.setattr(compiled, "_INLINE_MIN_MAX", (("fmin(x, y)", "x"),))
     assert key() != base
+
+
+def test_simulator_refuses_a_wrong_size_p_and_a_second_caller(short):
+    """A scalar or short p would broadcast into every parameter; a run in progress is not shared."""
+    problem, model = short
+    simulator = make_simulator(model, problem.simulation.model_copy(update={"compiled": False}))
+    for bad in (1.0, np.ones(3)):
+        with pytest.raises(ValueError, match="parameters"):
+            simulator(bad)
+    simulator.buffers._lock.acquire()  # as if another thread were inside a run
+    try:
+        with pytest.raises(RuntimeError, match="two threads"):
+            simulator(model.params.nominal())
+    finally:
+        simulator.buffers._lock.release()
+    assert np.isfinite(simulator(model.params.nominal()).x).all()
