@@ -159,14 +159,11 @@ def _row(traj: Trajectory, name: str, default: float) -> np.ndarray:
     return np.full(traj.t.shape, default)
 
 
-def _param(traj: Trajectory, name: str, default: float = 0.0) -> float:
-    tab = traj.model.params
-    return float(traj.p[tab.index(name)]) if name in tab.names else default
-
-
-def _label(feature: int, body_prefix: str, traj: Trajectory) -> str:
-    """Feature name; a body without aft frustum calls its aft rim the base corner."""
-    if feature == 1 and _param(traj, f"{body_prefix}.surface.aft_length") == 0.0:
+def _label(model: Model, p: np.ndarray, feature: int, body_prefix: str) -> str:
+    """Feature name; a body without aft frustum (``aft_length`` 0 or absent, in the
+    parameters ``p``) calls its aft rim the base corner."""
+    key, tab = f"{body_prefix}.surface.aft_length", model.params
+    if feature == 1 and (float(p[tab.index(key)]) if key in tab.names else 0.0) == 0.0:
         return FEATURES[3]
     return FEATURES[feature]
 
@@ -275,7 +272,8 @@ def _strapon(traj: Trajectory, i: int, ev: HazardEvaluator,
         plume = float(np.min(np.asarray(traj[plume_key])[t >= t_rel - 1e-12]))
     return StraponHazard(
         name=s, collision=bool(hits), min_clearance_m=c_min, t_min_clearance_s=t_min,
-        parts=(_label(fa, f"strapons.{s}", traj), _label(fb, "core", traj)),
+        parts=(_label(traj.model, traj.p, fa, f"strapons.{s}"),
+               _label(traj.model, traj.p, fb, "core")),
         clearance_at_clear_m=float(bs.at(t_end)[lay["c"]]), initial_clearance_m=float(c[0]),
         t_release_s=t_rel, t_clear_s=t_clr if cleared else None,
         t_first_contact_s=min(hits) if hits else None, min_plume_clearance_m=plume,

@@ -8,12 +8,14 @@ Backend ``rk4`` of the Monte Carlo study. Per chunk (no Python per sample):
    grid point and the clearances (to the core, with its parts code, and
    between strap-ons) every :attr:`FastGrid.h_heavy`;
 2. numpy finds, per sample and strap-on, the brackets of the events (end of
-   stroke, clear, first contact) and of the smallest clearance inside the
-   hazard interval, as :func:`~sepcasadi.runtime.hazard.hazard_metric` does;
+   stroke, clear, first sign change of each clearance), of the local minima
+   to refine for the smallest clearance inside the hazard interval and of
+   the dips to refine for a contact between samples, as
+   :func:`~sepcasadi.runtime.hazard.hazard_metric` does;
 3. mapped calls of the rows at the cubic Hermite state between grid samples
-   refine them: events by regula falsi (Illinois), the minimum by
-   :data:`N_SUB` samples over its two bracketing intervals and the vertex of
-   the parabola through the best three.
+   refine them (:mod:`sepcasadi.studies.monte_carlo_refine`): events by
+   rounds of samples inside the bracket then the chord, minima by rounds of
+   samples over the two intervals around each, then around the best.
 
 The definition is :mod:`sepcasadi.runtime.hazard`'s. What differs is the
 integration (RK4 on a fixed grid, not CVODES at 1e-10) and the sampling of
@@ -47,9 +49,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from sepcasadi import names
 from sepcasadi.errors import CompileError, IntegrationError
-from sepcasadi.model.clearance import FEATURES, N_FEATURES
+from sepcasadi.model.clearance import N_FEATURES
 from sepcasadi.model.model import Model
 from sepcasadi.problem.schema import Simulation
 from sepcasadi.runtime.batch_rk import (
@@ -61,13 +62,15 @@ from sepcasadi.runtime.batch_rk import (
     rk_batch,
     rk_grid,
 )
-from sepcasadi.runtime.hazard import HazardEvaluator
+from sepcasadi.runtime.hazard import HazardEvaluator, _label
+from sepcasadi.studies.monte_carlo_refine import (
+    K_USED,
+    contact,
+    contact_by_minimum,
+    first_down,
+    minimum,
+)
 
-N_SUB = 17  # samples of the clearance over the minimum's bracket, per round
-N_ROUNDS = 3  # rounds, each over the two sub-intervals around the last round's best
-K_ROOT = 8  # samples inside an event's bracket, per round
-R_ROOT = 2  # rounds, then the chord
-DIP_M = 0.01  # [m] a grid minimum below this is refined for a contact (> max|c''| h^2 / 8)
 RK4_CHUNK = 256  # samples per call in the study (rate flat from ~64 on; memory ~25 MB)
 
 
@@ -137,113 +140,6 @@ class _Chunk:
         out = call_columns(self._maps[key], [t.ravel(), x, self.P[s]])[0]
         return out.reshape(size, k, -1).transpose(0, 2, 1)[:q]
 
-    def root(self, blocks: dict[int, ca.Function], r: int, sign: float, s: np.ndarray,
-             a: np.ndarray, b: np.ndarray, va: np.ndarray, vb: np.ndarray) -> np.ndarray:
-        """Time in [a, b] where ``sign * row r`` falls to zero (va > 0 >= vb)."""
-        u = np.arange(1, K_ROOT + 1) / (K_ROOT + 1)
-        idx = np.arange(len(s))
-        for _ in range(R_ROOT):
-            tq = a[:, None] + (b - a)[:, None] * u[None, :]
-            v = sign * self.rows(blocks, s, tq)[:, r, :]
-            tt = np.hstack([a[:, None], tq, b[:, None]])
-            vv = np.hstack([va[:, None], v, vb[:, None]])
-            j = np.argmax(vv <= 0, axis=1)  # >= 1: vb <= 0 < va
-            a, va, b, vb = tt[idx, j - 1], vv[idx, j - 1], tt[idx, j], vv[idx, j]
-        return b - vb * (b - a) / np.where(vb != va, vb - va, -1.0)
-
-    def first_down(self, blocks: dict[int, ca.Function], r: int, sign: float, t: np.ndarray,
-                   v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """First time ``sign * v`` (m, len(t)) falls to zero or below, refined; found."""
-        w = sign * v
-        nonpos = w <= 0
-        found = nonpos.any(axis=1)
-        j = np.argmax(nonpos, axis=1)
-        out = np.where(found, t[0], t[-1]).astype(float)
-        s = np.flatnonzero(found & (j > 0))
-        if s.size:
-            out[s] = self.root(blocks, r, sign, s, t[j[s] - 1], t[j[s]],
-                               w[s, j[s] - 1], w[s, j[s]])
-        return out, found
-
-
-def _minimum(ch: _Chunk | _Sub, blocks: dict[int, ca.Function], c: np.ndarray, th: np.ndarray,
-             t_rel: np.ndarray, t_end: np.ndarray) -> tuple[np.ndarray, ...]:
-    """(value, time, rows there) of the minimum of row 0 of ``blocks`` over [t_rel, t_end].
-
-    ``c`` (m, len(th)): that row on the heavy grid ``th``.
-    """
-    m = len(c)
-    s_all = np.arange(m)
-    ends = ch.rows(blocks, s_all, np.stack([t_rel, t_end], axis=1))  # (m, rows, 2)
-    cand_t, cand_rows = [t_rel, t_end], [ends[:, :, 0], ends[:, :, 1]]
-    inside = (th[None, :] > t_rel[:, None]) & (th[None, :] < t_end[:, None])
-    s = np.flatnonzero(inside.any(axis=1))
-    if s.size:
-        j = np.argmin(np.where(inside[s], c[s], np.inf), axis=1)
-        lo = np.maximum(th[np.maximum(j - 1, 0)], t_rel[s])
-        hi = np.minimum(th[np.minimum(j + 1, len(th) - 1)], t_end[s])
-        u = np.linspace(0.0, 1.0, N_SUB)
-        r = np.arange(len(s))
-        for _ in range(N_ROUNDS):
-            tq = lo[:, None] + (hi - lo)[:, None] * u[None, :]
-            rq = ch.rows(blocks, s, tq)  # (q, rows, N_SUB)
-            best = np.argmin(rq[:, 0, :], axis=1)
-            full_t, full_r = np.full(m, np.inf), np.full((m, rq.shape[1]), np.inf)
-            full_t[s], full_r[s] = tq[r, best], rq[r, :, best]
-            cand_t.append(full_t)
-            cand_rows.append(full_r)
-            lo, hi = tq[r, np.maximum(best - 1, 0)], tq[r, np.minimum(best + 1, N_SUB - 1)]
-    vals = np.stack([x[:, 0] for x in cand_rows], axis=1)
-    pick = np.argmin(vals, axis=1)
-    rows = np.stack(cand_rows, axis=1)[s_all, pick]
-    return vals[s_all, pick], np.stack(cand_t, axis=1)[s_all, pick], rows
-
-
-def _contact(ch: _Chunk, blocks: dict[int, ca.Function], th: np.ndarray,
-             c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """First time row 0 of ``blocks`` (``c`` on the heavy grid ``th``) reaches zero; found.
-
-    A sign change on the grid is refined; without one, a grid minimum below
-    :data:`DIP_M` is refined (:func:`_minimum` over the run), and if it
-    reaches zero the contact is the zero before it: a dip between samples,
-    which a sampled history misses (measured: a 1.35 s strap-on/strap-on
-    contact the accurate path's 5 ms grid missed and a 1 ms grid found).
-    """
-    t_hit, found = ch.first_down(blocks, 0, 1.0, th, c)
-    j = np.argmin(c, axis=1)
-    s = np.flatnonzero(~found & (c[np.arange(len(c)), j] < DIP_M))
-    if s.size:
-        lo = th[np.maximum(j[s] - 1, 0)]
-        hi = th[np.minimum(j[s] + 1, len(th) - 1)]
-        sub = _Sub(ch, s)
-        val, t_min, _ = _minimum(sub, blocks, c[s], th, lo, hi)
-        dip = np.flatnonzero(val <= 0)
-        if dip.size:
-            ss = s[dip]
-            v_lo = ch.rows(blocks, ss, lo[dip][:, None])[:, 0, 0]
-            t_hit[ss] = ch.root(blocks, 0, 1.0, ss, lo[dip], t_min[dip], v_lo, val[dip])
-            found[ss] = True
-    return t_hit, found
-
-
-class _Sub:
-    """The samples ``s`` of a chunk, as a chunk (for :func:`_minimum`)."""
-
-    def __init__(self, ch: _Chunk, s: np.ndarray) -> None:
-        self.ch, self.s = ch, s
-
-    def rows(self, blocks: dict[int, ca.Function], r: np.ndarray, t: np.ndarray) -> np.ndarray:
-        return self.ch.rows(blocks, self.s[r], t)
-
-
-def _label(model: Model, feature: int, prefix: str) -> str:
-    """As in :mod:`sepcasadi.runtime.hazard`: without aft frustum the aft rim is the base corner."""
-    key = f"{prefix}.surface.aft_length"
-    if feature == 1 and key in model.params.names and model.params.nominal()[
-            model.params.index(key)] == 0.0:
-        return FEATURES[3]
-    return FEATURES[feature]
-
 
 @dataclass(frozen=True)
 class _RKSettings:
@@ -292,15 +188,14 @@ class FastRunner:
         if sb.stroke is None:
             t_rel = np.zeros(m)
         else:
-            t_rel, _ = ch.first_down(sb.light, sb.stroke, 1.0, tg, ch.L[:, sb.stroke])
-        t_clr, cleared = ch.first_down(sb.light, sb.margin, -1.0, tg, ch.L[:, sb.margin])
+            t_rel, _ = first_down(ch, sb.light, sb.stroke, 1.0, tg, ch.L[:, sb.stroke])
+        t_clr, cleared = first_down(ch, sb.light, sb.margin, -1.0, tg, ch.L[:, sb.margin])
         t_end = np.maximum(t_rel, t_clr)
         c = ch.H[:, sb.clearance]
-        val, t_min, rows = _minimum(ch, sb.core, c, th, t_rel, t_end)
-        hits = [_contact(ch, sb.core, th, c)]
-        hits += [_contact(ch, f, th, ch.H[:, k]) for k, f in zip(sb.pairs, sb.pair, strict=True)]
-        t_hit = np.min([np.where(f, t, np.inf) for t, f in hits], axis=0)
-        t_hit = np.where((val <= 0) & ~np.isfinite(t_hit), t_min, t_hit)  # a dip between samples
+        val, t_min, rows = minimum(ch, sb.core, c, th, t_rel, t_end)
+        hits = [contact(ch, sb.core, th, c)]
+        hits += [contact(ch, f, th, ch.H[:, k]) for k, f in zip(sb.pairs, sb.pair, strict=True)]
+        t_hit = contact_by_minimum(ch, sb.core, th, c, val, t_min, np.min(hits, axis=0))
         return {"clearance": val, "t_clearance": t_min, "t_release": t_rel,
                 "t_clear": np.where(cleared, t_clr, np.nan),
                 "t_contact": np.where(np.isfinite(t_hit), t_hit, np.nan),
@@ -314,7 +209,7 @@ class FastRunner:
         out = {k: np.stack([d[k] for d in per], axis=1) for k in per[0] if k != "code"}
         for k, v in out.items():
             v[~ok] = False if k == "collision" else np.nan
-        parts = tuple(tuple(self._parts(int(d["code"][r]), i) if ok[r] else ""
+        parts = tuple(tuple(self._parts(P[r], int(d["code"][r]), i) if ok[r] else ""
                             for i, d in enumerate(per)) for r in range(len(P)))
         failed = tuple(None if g else "RK4 integration: states not finite" for g in ok)
         return ChunkMetric(parts=parts, failed=failed, **out)
@@ -325,29 +220,15 @@ class FastRunner:
         inside = (r.t_release >= lo) & (r.t_release <= hi)
         return ~inside.all(axis=1) | np.array([f is not None for f in r.failed], dtype=bool)
 
-    def _parts(self, code: int, i: int) -> str:
+    def _parts(self, p: np.ndarray, code: int, i: int) -> str:
         fa, fb = divmod(code, N_FEATURES)
-        s = self.model.strapon_names[i]
-        return f"{_label(self.model, fa, f'strapons.{s}')}/{_label(self.model, fb, 'core')}"
-
-
-def _pairs(model: Model, strapon: str) -> list[int]:
-    """Output rows of the clearances between ``strapon`` and another strap-on."""
-    out = []
-    for r, key in enumerate(model.output_table.names):
-        try:
-            q = names.parse(key)
-        except ValueError:
-            continue
-        if q.quantity == names.CLEARANCE and q.other not in (None, names.CORE) and \
-                strapon in (q.body, q.other):
-            out.append(r)
-    return out
+        s, m = self.model.strapon_names[i], self.model
+        return f"{_label(m, p, fa, f'strapons.{s}')}/{_label(m, p, fb, 'core')}"
 
 
 def _blocks(model: Model, stem: str, specs: dict[str, list[int]]) -> dict[str, dict]:
     """Compile (one library) the block Functions of each row set, for every k used."""
-    ks = sorted({1, 2, K_ROOT, N_SUB})
+    ks = sorted(K_USED)
     funs = [block_function(model, rows, k, f"{name}_{k}") for name, rows in specs.items()
             for k in ks]
     lib = compiled_many(funs, stem, large=True)
@@ -370,7 +251,8 @@ def fast_runner(model: Model, sim: Simulation, grid: FastGrid = GRID,
     rows = plain.rows.rows
     light = [rows[lay[k]] for lay in plain.layout for k in ("s", "m") if lay[k] is not None]
     heavy = [rows[lay["c"]] for lay in plain.layout]
-    heavy += sorted({r for s in model.strapon_names for r in _pairs(model, s)})
+    pairs = [[rows[k] for k in lay["pairs"].values()] for lay in plain.layout]
+    heavy += sorted({r for pr in pairs for r in pr})
     specs: dict[str, list[int]] = {"light": light}
     for i, lay in enumerate(plain.layout):
         specs[f"core{i}"] = [rows[lay["c"]], rows[lay["parts"]]]
@@ -383,8 +265,7 @@ def fast_runner(model: Model, sim: Simulation, grid: FastGrid = GRID,
     except CompileError as exc:
         raise IntegrationError(f"Monte Carlo, rk4 backend: {exc}") from None
     strapons = []
-    for i, (s, lay) in enumerate(zip(model.strapon_names, plain.layout, strict=True)):
-        pr = _pairs(model, s)
+    for i, (lay, pr) in enumerate(zip(plain.layout, pairs, strict=True)):
         strapons.append(StraponBlocks(
             None if lay["s"] is None else light.index(rows[lay["s"]]),
             light.index(rows[lay["m"]]), i, tuple(heavy.index(r) for r in pr),
