@@ -4,9 +4,13 @@ The batch runner (:mod:`sepcasadi.studies.monte_carlo_batch`) integrates at
 looser tolerances, on compiled code, with only the metric's outputs. The
 first ``k`` samples of a run are integrated again by
 :func:`~sepcasadi.runtime.simulate.simulate` with the problem's own
-``simulation`` settings and assessed by
-:func:`~sepcasadi.runtime.hazard.hazard_metric`; the largest per-strap-on
-differences of the minimum clearance and its time are reported.
+``simulation`` settings on a :data:`DENSE` times finer output grid and
+assessed by :func:`~sepcasadi.runtime.hazard.hazard_metric`. Over the
+samples both sides integrate (``n_compared``): the largest per-strap-on
+differences of the minimum clearance, its time and the first contact's time
+(where both report one), and the collision flags that differ (a contact on
+one side only is one); a sample failing on one side only is a
+``failed_mismatches``.
 """
 
 from __future__ import annotations
@@ -32,17 +36,24 @@ class AccuracyCheck:
     """Batch against accurate re-runs on ``n`` samples."""
 
     n: int
-    max_clearance_diff_m: float
+    max_clearance_diff_m: float  # NaN: nothing compared
     max_time_diff_s: float
-    within_tolerance: bool  # max_clearance_diff_m <= TOLERANCE_M and no flag differs
+    # max_clearance_diff_m <= TOLERANCE_M, no flag differs, no sample fails on one side only
+    within_tolerance: bool
     collision_flag_mismatches: int = 0
     reference_output_interval_s: float | None = None
+    max_contact_time_diff_s: float | None = None  # None: no strap-on in contact on both sides
+    n_compared: int = 0  # samples both sides integrated
+    failed_mismatches: int = 0  # samples failed on one side only
 
     def as_summary(self) -> dict:
         """The summary.json entry."""
-        return {"samples": self.n, "max_clearance_diff_m": self.max_clearance_diff_m,
+        return {"samples": self.n, "n_compared": self.n_compared,
+                "max_clearance_diff_m": self.max_clearance_diff_m,
                 "max_t_min_clearance_diff_s": self.max_time_diff_s,
+                "max_contact_time_diff_s": self.max_contact_time_diff_s,
                 "collision_flag_mismatches": self.collision_flag_mismatches,
+                "failed_mismatches": self.failed_mismatches,
                 "reference_output_interval_s": self.reference_output_interval_s,
                 "tolerance_m": TOLERANCE_M, "within_tolerance": self.within_tolerance}
 
@@ -53,8 +64,9 @@ def reference_simulation(sim: Simulation) -> Simulation:
 
 
 def accurate_clearances(ev: SampleEvaluator, values: np.ndarray
-                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per sample and strap-on, (min clearance, its time, collision) the accurate way.
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per sample and strap-on, (min clearance, its time, first contact's time (NaN:
+    none), collision) the accurate way.
 
     NaN (and False) where the integration fails.
     """
@@ -62,7 +74,7 @@ def accurate_clearances(ev: SampleEvaluator, values: np.ndarray
     run = make_simulator(ev.model, sim)
     hz = HazardEvaluator.of(ev.model, len(output_grid(sim)))
     ns = len(ev.model.strapon_names)
-    c, t = np.full((len(values), ns), np.nan), np.full((len(values), ns), np.nan)
+    c, t, tc = (np.full((len(values), ns), np.nan) for _ in range(3))
     hit = np.zeros((len(values), ns), dtype=bool)
     for r, row in enumerate(values):
         p = ev.model.params.nominal()
@@ -73,8 +85,14 @@ def accurate_clearances(ev: SampleEvaluator, values: np.ndarray
             continue
         c[r] = [b.min_clearance_m for b in h.bodies]
         t[r] = [b.t_min_clearance_s for b in h.bodies]
+        tc[r] = [np.nan if b.t_first_contact_s is None else b.t_first_contact_s
+                 for b in h.bodies]
         hit[r] = [b.collision for b in h.bodies]
-    return c, t, hit
+    return c, t, tc, hit
+
+
+def _worst(d: np.ndarray) -> float:
+    return float(np.nanmax(d)) if np.isfinite(d).any() else float("nan")
 
 
 def accuracy_check(ev: SampleEvaluator, chunk: ChunkResult, k: int) -> AccuracyCheck | None:
@@ -82,12 +100,17 @@ def accuracy_check(ev: SampleEvaluator, chunk: ChunkResult, k: int) -> AccuracyC
     k = min(k, len(chunk.index))
     if k < 1:
         return None
-    c, t, hit = accurate_clearances(ev, chunk.values[:k])
-    dc = np.abs(c - chunk.clearance[:k])
-    dt = np.abs(t - chunk.t_clearance[:k])
-    worst_c = float(np.nanmax(dc)) if np.isfinite(dc).any() else float("nan")
-    worst_t = float(np.nanmax(dt)) if np.isfinite(dt).any() else float("nan")
-    flags = int((hit != chunk.collision[:k])[np.isfinite(c)].sum())
+    c, t, tc, hit = accurate_clearances(ev, chunk.values[:k])
+    ok_ref = np.isfinite(c).all(axis=1)
+    ok_run = np.array([f is None for f in chunk.failed[:k]], dtype=bool)
+    both = ok_ref & ok_run
+    worst_c = _worst(np.abs(c - chunk.clearance[:k])[both])
+    worst_t = _worst(np.abs(t - chunk.t_clearance[:k])[both])
+    contact = _worst(np.abs(tc - chunk.t_contact[:k])[both])  # NaN unless both have one
+    flags = int((hit != chunk.collision[:k])[both].sum())
+    failed = int((ok_ref != ok_run).sum())
     sim = reference_simulation(ev.problem.simulation)
-    return AccuracyCheck(k, worst_c, worst_t, bool(worst_c <= TOLERANCE_M and flags == 0),
-                         flags, sim.t_final / (sim.n_output - 1))
+    return AccuracyCheck(
+        k, worst_c, worst_t, bool(worst_c <= TOLERANCE_M and flags == 0 and failed == 0),
+        flags, sim.t_final / (sim.n_output - 1),
+        None if np.isnan(contact) else contact, int(both.sum()), failed)

@@ -1,0 +1,64 @@
+"""accuracy_check's comparison: which samples count, contact times, failures on one side.
+
+The accurate re-run is replaced by fixed per-sample values (the comparison's
+logic is under test here; the re-run itself in test_monte_carlo_rare.py).
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from sepcasadi.problem.loader import load_problem
+from sepcasadi.studies import monte_carlo_check as mc
+from sepcasadi.studies.monte_carlo_eval import ChunkResult
+from tests.conftest import PROBLEMS
+
+NAN = np.nan
+
+
+def _chunk(clearance, t_contact, failed) -> ChunkResult:
+    c, tc = np.array(clearance, float), np.array(t_contact, float)
+    return ChunkResult(index=np.arange(len(c)), values=np.zeros((len(c), 1)), clearance=c,
+                       t_clearance=np.full(c.shape, 0.5), t_contact=tc,
+                       collision=np.isfinite(tc), parts=(), failed=tuple(failed),
+                       log_weight=np.zeros(len(c)))
+
+
+@pytest.fixture()
+def check(monkeypatch):
+    ev = SimpleNamespace(problem=load_problem(PROBLEMS / "paper_4deg.yaml"))
+    # reference: sample 0 clear, 1 in contact at 1.30 s on strap-on 1, 2 failed
+    c = np.array([[0.1, 0.2], [0.1, -0.01], [NAN, NAN]])
+    tc = np.array([[NAN, NAN], [NAN, 1.30], [NAN, NAN]])
+    monkeypatch.setattr(mc, "accurate_clearances", lambda _ev, values: (
+        c[:len(values)], np.full(c.shape, 0.5)[:len(values)], tc[:len(values)],
+        np.isfinite(tc)[:len(values)]))
+    return lambda chunk: mc.accuracy_check(ev, chunk, len(chunk.index))
+
+
+def test_the_same_numbers_are_within_tolerance(check):
+    a = check(_chunk([[0.1, 0.2], [0.1, -0.01]], [[NAN, NAN], [NAN, 1.3001]], [None, None]))
+    assert a.within_tolerance and a.n_compared == 2 and a.failed_mismatches == 0
+    assert a.max_contact_time_diff_s == pytest.approx(1e-4)
+    assert a.collision_flag_mismatches == 0 and a.max_clearance_diff_m == 0.0
+    assert a.as_summary()["max_contact_time_diff_s"] == a.max_contact_time_diff_s
+
+
+def test_a_contact_on_one_side_only_is_a_flag_mismatch_not_a_time(check):
+    a = check(_chunk([[0.1, 0.2], [0.1, -0.01]], [[1.2, NAN], [NAN, NAN]], [None, None]))
+    assert a.collision_flag_mismatches == 2 and a.max_contact_time_diff_s is None
+    assert not a.within_tolerance
+
+
+def test_a_sample_failing_on_one_side_only_is_counted_and_fails_the_check(check):
+    # sample 2 fails only in the reference, sample 0 only in the run
+    a = check(_chunk([[NAN, NAN], [0.1, -0.01], [0.3, 0.3]], [[NAN, NAN], [NAN, 1.3], [NAN, NAN]],
+                     ["states not finite", None, None]))
+    assert a.failed_mismatches == 2 and a.n_compared == 1
+    assert a.collision_flag_mismatches == 0 and a.max_clearance_diff_m == 0.0
+    assert not a.within_tolerance
+    s = a.as_summary()
+    assert s["failed_mismatches"] == 2 and s["n_compared"] == 1 and s["samples"] == 3
