@@ -84,6 +84,12 @@ def test_event_times_and_parts_match_the_accurate_path(runs):
         want = _ref(ref, key)
         np.testing.assert_array_equal(np.isnan(mine), np.isnan(want))
         assert np.nanmax(np.abs(mine - want)) < 1e-4, key
+    want = _ref(ref, "t_first_contact_s")
+    np.testing.assert_array_equal(np.isnan(got.t_contact), np.isnan(want))
+    assert not np.isnan(want).all()  # contacts to compare
+    # a clearance difference dc moves a contact by dc / |c'|: the clearances agree to
+    # ~0.1 mm, 0.2 mm at ~1 m/s is 2e-4 s (measured: 1.0e-5 s on these 12 samples)
+    assert np.nanmax(np.abs(got.t_contact - want)) < 2e-4
     want = _ref(ref, "min_clearance_m")
     parts = [tuple("/".join(b.parts) for b in h.bodies) for h in ref]
     for r in range(N):
