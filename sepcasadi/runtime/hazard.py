@@ -190,12 +190,20 @@ def _event(t: np.ndarray, v: np.ndarray, bs: BetweenSamples, k: int | None,
     return (float(t[0]) if j == 0 else bs.root(t[j - 1], t[j], k, sign)), True
 
 
+def local_minimum_mask(c: np.ndarray) -> np.ndarray:
+    """Mask of the samples not above either neighbour, along the last axis (ends against +inf).
+
+    Shared with the Monte Carlo refinement, which applies it to a chunk (m, n).
+    """
+    c = np.asarray(c, dtype=float)
+    pad = np.full(c.shape[:-1] + (1,), np.inf)
+    return ((c <= np.concatenate([pad, c[..., :-1]], axis=-1))
+            & (c <= np.concatenate([c[..., 1:], pad], axis=-1)))
+
+
 def _local_minima(c: np.ndarray, inside: np.ndarray) -> np.ndarray:
     """Positions in ``inside`` (sample indices) of c's local minima on the grid, lowest first."""
-    j = inside
-    lo = np.where(j > 0, c[np.maximum(j - 1, 0)], np.inf)
-    hi = np.where(j < len(c) - 1, c[np.minimum(j + 1, len(c) - 1)], np.inf)
-    mins = j[(c[j] <= lo) & (c[j] <= hi)]
+    mins = inside[local_minimum_mask(c)[inside]]
     return mins[np.argsort(c[mins], kind="stable")]
 
 

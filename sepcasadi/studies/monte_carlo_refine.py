@@ -32,6 +32,7 @@ import casadi as ca
 import numpy as np
 
 from sepcasadi.runtime.hazard import DIP_WITHIN, REFINE_WITHIN
+from sepcasadi.runtime.hazard import local_minimum_mask as local_minima
 
 N_SUB = 17  # samples of the clearance over a minimum's bracket, per round
 N_ROUNDS = 3  # rounds, each over the two sub-intervals around the last round's best
@@ -80,15 +81,6 @@ def first_down(ch: Rows, blocks: Blocks, r: int, sign: float, t: np.ndarray,
     if s.size:
         out[s] = root(ch, blocks, r, sign, s, t[j[s] - 1], t[j[s]], w[s, j[s] - 1], w[s, j[s]])
     return out, found
-
-
-def local_minima(c: np.ndarray) -> np.ndarray:
-    """Mask (m, n) of the local minima of each row of ``c`` (the ends against +inf).
-
-    As :func:`sepcasadi.runtime.hazard._local_minima`: not above either neighbour.
-    """
-    pad = np.full((len(c), 1), np.inf)
-    return (c <= np.hstack([pad, c[:, :-1]])) & (c <= np.hstack([c[:, 1:], pad]))
 
 
 def bracket_minimum(ch: Rows, blocks: Blocks, s: np.ndarray, lo: np.ndarray,
