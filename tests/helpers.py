@@ -22,3 +22,19 @@ def toy_family(entries: ca.Function) -> EntryFamily:
     objective = ca.Function("toy", [th, q], [ca.dot(q, entries(th))])
     return EntryFamily(objective, entries, np.eye(n_e), structurally_constant(entries),
                        tuple(f"e{i}" for i in range(n_e)))
+
+
+def interrupt_chunk(monkeypatch, k: int) -> None:
+    """Make the Monte Carlo's k-th chunk raise KeyboardInterrupt (as Ctrl-C would)."""
+    from sepcasadi.studies import monte_carlo_eval
+
+    calls = {"n": 0}
+    original = monte_carlo_eval.SampleEvaluator.run_chunk
+
+    def flaky(self, seed, start, stop, shift=None):
+        calls["n"] += 1
+        if calls["n"] == k:
+            raise KeyboardInterrupt
+        return original(self, seed, start, stop, shift)
+
+    monkeypatch.setattr(monte_carlo_eval.SampleEvaluator, "run_chunk", flaky)

@@ -7,10 +7,10 @@ import pytest
 
 from sepcasadi.errors import ProblemError
 from sepcasadi.problem.loader import load_problem, parse_yaml, read_with_base, validate
-from sepcasadi.studies import monte_carlo_eval
 from sepcasadi.studies.monte_carlo import MonteCarloOptions, run_monte_carlo
 from sepcasadi.studies.monte_carlo_stats import collision_probability
 from tests.conftest import PROBLEMS
+from tests.helpers import interrupt_chunk
 
 GAP = PROBLEMS / "verification" / "mc_gap.yaml"
 
@@ -74,16 +74,7 @@ def test_intervals_against_reference_values():
 
 
 def test_interrupt_returns_what_finished_marked_partial(gap_problem, monkeypatch):
-    calls = {"n": 0}
-    original = monte_carlo_eval.SampleEvaluator.run_chunk
-
-    def flaky(self, seed, start, stop, shift=None):
-        calls["n"] += 1
-        if calls["n"] == 3:
-            raise KeyboardInterrupt
-        return original(self, seed, start, stop, shift)
-
-    monkeypatch.setattr(monte_carlo_eval.SampleEvaluator, "run_chunk", flaky)
+    interrupt_chunk(monkeypatch, 3)
     res = run_monte_carlo(gap_problem, _opts(n=50, chunk=10))
     assert res.partial and res.stats.n == 20
     np.testing.assert_array_equal(res.index, np.arange(20))

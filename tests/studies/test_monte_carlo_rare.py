@@ -14,10 +14,10 @@ from sepcasadi.problem.loader import load_problem, parse_yaml, read_with_base, v
 from sepcasadi.report.monte_carlo import console_monte_carlo, write_monte_carlo
 from sepcasadi.runtime.hazard import hazard_metric
 from sepcasadi.runtime.simulate import simulate
-from sepcasadi.studies import monte_carlo_eval
 from sepcasadi.studies.monte_carlo import MonteCarloOptions, run_monte_carlo
 from sepcasadi.studies.monte_carlo_eval import sample_evaluator
 from tests.conftest import PROBLEMS
+from tests.helpers import interrupt_chunk
 
 GAP = PROBLEMS / "verification" / "mc_gap.yaml"
 PAPER = PROBLEMS / "paper_4deg.yaml"
@@ -111,16 +111,7 @@ def test_samples_csv_and_the_partial_mark(paper_run, tmp_path, monkeypatch):
     json.dumps(summary)  # serialisable
     assert summary["partial"] is False and summary["accuracy_check"]["samples"] == 3
 
-    calls = {"n": 0}
-    original = monte_carlo_eval.SampleEvaluator.run_chunk
-
-    def flaky(self, seed, start, stop, shift=None):
-        calls["n"] += 1
-        if calls["n"] == 2:
-            raise KeyboardInterrupt
-        return original(self, seed, start, stop, shift)
-
-    monkeypatch.setattr(monte_carlo_eval.SampleEvaluator, "run_chunk", flaky)
+    interrupt_chunk(monkeypatch, 2)
     part = run_monte_carlo(load_problem(GAP), _opts(n=30, chunk=10, check=5))
     out = tmp_path / "partial"
     out.mkdir()
