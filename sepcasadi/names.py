@@ -64,6 +64,11 @@ def clearance(strapon: str, other: str = CORE) -> str:
     return f"{strapon}.{CLEARANCE}.{other}"
 
 
+def clearance_parts(strapon: str, other: str = CORE) -> str:
+    """Name of the output naming the parts at the minimum of ``clearance(strapon, other)``."""
+    return f"{strapon}.clearance_parts" + ("" if other == CORE else f"_{other}")
+
+
 @dataclass(frozen=True)
 class Name:
     """A parsed name: ``body`` (None for a system output), ``quantity``, ``other``."""

@@ -43,8 +43,9 @@ _OUTPUT_MEANING: tuple[tuple[str, str, str], ...] = (
     ("C_S", "side-force coefficient (+ away from the core)", "strap-on axes"),
     ("C_YM", "yawing-moment coefficient (+ nose opening)", "strap-on axes"),
     ("C_A", "axial-force coefficient", "strap-on axes"),
-    ("clearance_parts", "features achieving the clearance to the core: 8 * strap-on's + "
-     "core's (0 aft face, 1 aft rim, 2 aft frustum, 3 base corner, 4 cylinder, 5 shoulder, "
+    ("clearance_parts", "features achieving the clearance to the core (clearance_parts) or "
+     "to the strap-on named after it (clearance_parts_<name>): 8 * this strap-on's + the "
+     "other body's (0 aft face, 1 aft rim, 2 aft frustum, 3 base corner, 4 cylinder, 5 shoulder, "
      "6 nose cone, 7 nose tip)", "-"),
     ("clearance_plume", "clearance to the core's plume keep-out cone (< 0: inside it)", "-"),
     ("clearance", "surface clearance (< 0: overlap, a collision)", "-"),

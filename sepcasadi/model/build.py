@@ -12,7 +12,7 @@ from sepcasadi.model.aero import assemble as aero_assemble
 from sepcasadi.model.clearance import SurfaceParams
 from sepcasadi.model.frames import euler321_from_dcm
 from sepcasadi.model.geometry_outputs import add_geometry_outputs, lateral_gaps, surface_params
-from sepcasadi.model.model import Model, VariableTable, state_table
+from sepcasadi.model.model import Model, VariableTable, VerdictRules, state_table
 from sepcasadi.model.parameters import ParameterBuilder
 from sepcasadi.model.rigid_body import (
     N_STATE,
@@ -110,7 +110,17 @@ def build_model(problem: Problem) -> Model:
         params=table,
         core_name=nm.CORE,
         strapon_names=tuple(problem.strapons),
+        rules=verdict_rules(problem),
     )
+
+
+def verdict_rules(problem: Problem) -> VerdictRules:
+    """What the verdict counts, from the problem's ``analysis`` and aero validity limits."""
+    ana = problem.analysis
+    return VerdictRules(
+        pair_contact=ana.pair_contact, requirement_m=float(ana.requirement_m),
+        beta_max=tuple((n, math.radians(s.aero.beta_max_deg))
+                       for n, s in problem.strapons.items() if s.aero is not None))
 
 
 def _add_loads(pb: ParameterBuilder, t: ca.SX, problem: Problem, parts: list[_BodyParts],

@@ -5,7 +5,9 @@ Per strap-on ``s`` (names from :mod:`sepcasadi.names`):
 - ``names.clearance(s)`` [m]: clearance to the core (:mod:`.clearance`);
   ``names.output(s, "clearance_parts")`` [-]: the feature pair achieving it,
   ``8 * feature_of_s + feature_of_core`` (labels: ``clearance.FEATURES``);
-- ``names.clearance(a, b)`` [m]: clearance between strap-ons a and b;
+- ``names.clearance(a, b)`` [m]: clearance between strap-ons a and b, and
+  ``names.clearance_parts(a, b)`` [-] the feature pair achieving it
+  (``8 * feature_of_a + feature_of_b``);
 - ``names.output(s, "clearance_plume")`` [m] (only with ``analysis.plume``):
   clearance to the core's plume keep-out cone, negative inside it;
 - ``names.output(s, "spring_stroke_left")`` [m] (only with springs): the
@@ -100,12 +102,13 @@ def add_geometry_outputs(pb: ParameterBuilder, problem: Problem, core: _Part,
     for s in straps:
         pr = probe(s.state, s.surface, core.state, core_prof, _counts(problem, s.name))
         add(names.clearance(s.name), pr.gap, "m")
-        add(names.output(s.name, "clearance_parts"), pr.parts, "-")
+        add(names.clearance_parts(s.name), pr.parts, "-")
     for i, a in enumerate(straps):
         for b in straps[i + 1:]:
             pr = probe(a.state, a.surface, b.state, b.surface.profile(),
                        _counts(problem, a.name))
             add(names.clearance(a.name, b.name), pr.gap, "m")
+            add(names.clearance_parts(a.name, b.name), pr.parts, "-")
     _add_hazard_indicators(pb, problem, core, straps, add, stroke_left or {})
     _add_gaps_and_traces(core, straps, outward, add)
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 
@@ -41,6 +41,25 @@ def state_table(body_names: tuple[str, ...]) -> VariableTable:
 
 
 @dataclass(frozen=True)
+class VerdictRules:
+    """What the verdict counts (:mod:`sepcasadi.runtime.verdict`), from ``analysis``.
+
+    ``pair_contact``: ``report`` (two strap-ons touching after both are clear
+    of the core is reported, not a failure) or ``failure``;
+    ``requirement_m`` [m]: the hazard metric's required clearance;
+    ``beta_max``: (strap-on, validity limit of its aero data [rad]) pairs.
+    """
+
+    pair_contact: str = "report"
+    requirement_m: float = 0.0
+    beta_max: tuple[tuple[str, float], ...] = ()
+
+    def beta_limit(self, strapon: str) -> float | None:
+        """The aero validity limit of ``strapon`` [rad] (None: no aero data)."""
+        return dict(self.beta_max).get(strapon)
+
+
+@dataclass(frozen=True)
 class Model:
     """Symbolic separation model, built once; every number is in ``p``.
 
@@ -58,6 +77,8 @@ class Model:
         Names, nominal values and units of p.
     core_name, strapon_names
         Body names in state order (core first).
+    rules
+        What the verdict counts (the problem's ``analysis``).
     """
 
     f: ca.Function
@@ -68,6 +89,7 @@ class Model:
     params: ParameterTable
     core_name: str
     strapon_names: tuple[str, ...]
+    rules: VerdictRules = field(default_factory=VerdictRules)
 
     @property
     def body_names(self) -> tuple[str, ...]:

@@ -261,6 +261,13 @@ class Analysis(Strict):
     plume: PlumeKeepOut | None = Field(
         None, description="optional keep-out cone of the core's plume (reported, "
         "not a collision)")
+    pair_contact: Literal["report", "failure"] = Field(
+        "report", description="two strap-ons touching after both are clear of the core: "
+        "report (reported with time and partner, not a failure) or failure; touching while "
+        "either is not yet clear is always a failure")
+    requirement_m: float = Field(
+        0.0, description="[m] required hazard-metric clearance: with no failure contact, a "
+        "smaller minimum gives the verdict below_requirement")
     window: tuple[float, float] | None = Field(
         None, description="[s] optional fixed window for gap build-up studies (the "
         "heuristic's); not the hazard metric. Collision checks always use the whole run."

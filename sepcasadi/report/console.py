@@ -1,10 +1,9 @@
 """Console lines shared by the studies' reports: the answer in a few lines.
 
-They read the clearance summary of a run (:func:`sepcasadi.runtime.metrics.clearance_summary`):
-``collision``, ``min_clearance_m`` and per strap-on ``bodies``, with
-``t_min_clearance_s`` and, where the metric provides them, the parts
-involved (``parts``), the time it is clear (``t_clear_s``) and of first
-contact (``t_first_contact_s``).
+They read the one verdict of a run (:meth:`sepcasadi.runtime.hazard.HazardMetric.as_summary`):
+``verdict``, ``collision``, ``min_clearance_m`` and per strap-on ``bodies``,
+with ``t_min_clearance_s``, the parts involved (``parts``), the time it is
+clear (``t_clear_s``) and its ``contacts``, each naming its partner.
 """
 
 from __future__ import annotations
@@ -47,25 +46,54 @@ def pair_label(key: str) -> str:
 
 
 def verdict(clearance: Mapping[str, Any]) -> str:
-    """``collision-free`` or ``COLLISION``, with the smallest clearance."""
-    word = "COLLISION" if clearance.get("collision") else "collision-free"
-    return f"{word}, min clearance {_number(clearance.get('min_clearance_m'), '.4f')} m"
+    """``clear``, ``COLLISION`` or ``BELOW REQUIREMENT``, with the smallest clearance.
+
+    Reads the one verdict (:mod:`sepcasadi.runtime.verdict`): ``verdict``
+    where the summary has it, else ``collision``.
+    """
+    word = clearance.get("verdict") or ("collision" if clearance.get("collision") else "clear")
+    text = {"collision": "COLLISION", "below_requirement": "BELOW REQUIREMENT"}.get(word, word)
+    return f"{text}, min clearance {_number(clearance.get('min_clearance_m'), '.4f')} m"
+
+
+def contact_text(contact: Mapping[str, Any]) -> str:
+    """``touches windward at 1.268 s after both are clear of the core (not a failure; ...)``."""
+    partner = contact.get("partner", "?")
+    what = "hits the core" if partner == names.CORE else f"touches {partner}"
+    when = {"pair_before_clear": " before both are clear of the core",
+            "pair_after_clear": " after both are clear of the core"}.get(
+        str(contact.get("class")), "")
+    notes = ["a failure" if contact.get("failure") else "not a failure"]
+    beta = contact.get("max_abs_beta_deg")
+    if contact.get("outside_aero_validity") and beta is not None:
+        notes.append(f"|beta| {float(beta):.0f} deg, outside the aero data")
+    return (f"{what} at {_number(contact.get('t_s'), '.3f')} s{when} "
+            f"({contact.get('feature')} vs {partner} {contact.get('partner_feature')}, depth "
+            f"{_number(contact.get('depth_m'), '.3f')} m; {'; '.join(notes)})")
 
 
 def body_line(name: str, body: Mapping[str, Any]) -> str:
-    """One strap-on's headline clearance metric with its time (and parts, if known)."""
-    text = (f"{name}: min clearance {_number(body.get('min_clearance_m'), '.4f')} m "
-            f"at t = {_number(body.get('t_min_clearance_s'), '.3f')} s")
+    """One strap-on's verdict, its hazard-metric minimum (time, parts) and each contact.
+
+    ``leeward: clear of the core (min 0.189 m at 0.052 s, shoulder vs core
+    cylinder); touches windward at 1.268 s after both are clear of the core
+    (...)``.
+    """
     parts = parts_text(body.get("parts"))
-    if parts:
-        text += f" ({parts})"
-    if body.get("t_first_contact_s") is not None:
-        text += f"; first contact at t = {float(body['t_first_contact_s']):.3f} s"
+    where = (f"min {_number(body.get('min_clearance_m'), '.4f')} m at "
+             f"{_number(body.get('t_min_clearance_s'), '.3f')} s" + (f", {parts}" if parts else ""))
+    word = body.get("verdict") or ("collision" if body.get("collision") else "clear")
+    head = {"collision": "COLLISION", "below_requirement": "BELOW REQUIREMENT"}.get(
+        word, "clear of the core")
+    text = f"{name}: {head} ({where})"
     if "t_clear_s" in body:
         clear = body["t_clear_s"]
-        text += "; not clear by t_final" if clear is None else f"; clear at t = {clear:.3f} s"
-    if body.get("collision"):
-        text += "  COLLISION"
+        text += "; not clear by t_final" if clear is None else f"; clear at {clear:.3f} s"
+    contacts = body.get("contacts")
+    if contacts is None and body.get("t_first_contact_s") is not None:
+        text += f"; first contact at t = {float(body['t_first_contact_s']):.3f} s"
+    for c in contacts or ():
+        text += "; " + contact_text(c)
     return text
 
 
@@ -73,7 +101,7 @@ def clearance_lines(clearance: Mapping[str, Any], indent: str = "  ") -> list[st
     """One line per strap-on, then one per strap-on pair that has a clearance."""
     lines = [indent + body_line(n, b) for n, b in clearance.get("bodies", {}).items()]
     for pair, value in clearance.get("strapon_pairs_min_clearance_m", {}).items():
-        lines.append(f"{indent}{pair_label(pair)}: min clearance {_number(value, '.4f')} m")
+        lines.append(f"{indent}{pair_label(pair)}: whole-run min clearance {_number(value, '.4f')} m")
     return lines
 
 

@@ -251,7 +251,7 @@ def fast_runner(model: Model, sim: Simulation, grid: FastGrid = GRID,
     rows = plain.rows.rows
     light = [rows[lay[k]] for lay in plain.layout for k in ("s", "m") if lay[k] is not None]
     heavy = [rows[lay["c"]] for lay in plain.layout]
-    pairs = [[rows[k] for k in lay["pairs"].values()] for lay in plain.layout]
+    pairs = [[rows[k] for k, _ in lay["pairs"].values()] for lay in plain.layout]
     heavy += sorted({r for pr in pairs for r in pr})
     specs: dict[str, list[int]] = {"light": light}
     for i, lay in enumerate(plain.layout):
