@@ -101,7 +101,8 @@ def clearance_lines(clearance: Mapping[str, Any], indent: str = "  ") -> list[st
     """One line per strap-on, then one per strap-on pair that has a clearance."""
     lines = [indent + body_line(n, b) for n, b in clearance.get("bodies", {}).items()]
     for pair, value in clearance.get("strapon_pairs_min_clearance_m", {}).items():
-        lines.append(f"{indent}{pair_label(pair)}: whole-run min clearance {_number(value, '.4f')} m")
+        lines.append(f"{indent}{pair_label(pair)}: whole-run min clearance "
+                     f"{_number(value, '.4f')} m")
     return lines
 
 
