@@ -3,8 +3,8 @@
 Load a problem (with overrides as a dict), build the model, simulate, get the
 time histories as a pandas DataFrame, plot onto your own Axes
 (:mod:`sepcasadi.report.figures`, every function returns its Figure), get the
-clearance metric and its gradient with respect to named parameters, and run
-a study for its frozen result object. ``import sepcasadi`` exposes these
+hazard metric (the one verdict's clearance) and its gradient with respect to
+named parameters, and run a study for its frozen result object. ``import sepcasadi`` exposes these
 names lazily, so importing the package loads neither CasADi nor matplotlib.
 
 Example (the README's "Python API" section runs it)::
@@ -29,6 +29,8 @@ from sepcasadi.model.model import Model
 from sepcasadi.problem import loader
 from sepcasadi.problem.schema import Problem
 from sepcasadi.runtime.evaluator import make_evaluator
+from sepcasadi.runtime.hazard import hazard_metric
+from sepcasadi.runtime.hazard_grid import GridHazardMetric
 from sepcasadi.runtime.metrics import window_metric
 from sepcasadi.runtime.settings import IntegratorSettings
 from sepcasadi.runtime.simulate import Trajectory, output_grid
@@ -94,12 +96,24 @@ def trajectory_frame(traj: Trajectory) -> pandas.DataFrame:
 
 @dataclass(frozen=True)
 class ClearanceGradient:
-    """The clearance metric, where it is attained, and its gradient in named parameters."""
+    """The hazard metric, where it is attained, and its gradient in named parameters.
+
+    ``value`` [m] is the headline hazard metric (``min_clearance_m`` of
+    ``simulate``'s summary, refined between samples); ``grid_value`` [m] the
+    minimum of its sampled form, whose active entry the gradient
+    differentiates (``0 <= grid_value - value <= max|c''| dt^2 / 8``,
+    :mod:`sepcasadi.runtime.hazard_grid`); ``window_min_clearance_m`` [m] the
+    minimum over ``analysis.window`` (a gap build-up measure, not the hazard).
+    """
 
     value: float  # [m]
     gradient: Mapping[str, float]  # parameter name -> d(metric)/d(parameter) [m per unit]
     output: str  # the clearance output attaining the metric (e.g. windward.clearance.core)
     t_s: float  # the time it is attained [s]
+    grid_value: float  # [m]
+    window_min_clearance_m: float  # [m]
+    collision: bool  # the one verdict's collision (runtime.verdict)
+    verdict: str  # clear, collision or below_requirement
 
 
 def _check_names(model: Model, parameters: Sequence[str], strapon: str | None) -> None:
@@ -114,20 +128,28 @@ def _check_names(model: Model, parameters: Sequence[str], strapon: str | None) -
 def clearance_gradient(problem: Problem, parameters: Sequence[str],
                        strapon: str | None = None,
                        model: Model | None = None) -> ClearanceGradient:
-    """The clearance metric at the problem's values and its AD gradient.
+    """The hazard metric at the problem's values and its AD gradient.
 
-    The metric is the minimum clearance to the core over ``analysis.window``
-    (all of the run when unset), of ``strapon`` or of all strap-ons; the
-    gradient is that of the active entry, through the integrator's
-    sensitivities (:class:`sepcasadi.runtime.evaluator.Evaluator`).
-    ``parameters`` are model-parameter names (``model.params.names``).
+    The metric is the hazard metric (each strap-on's minimum clearance to the
+    core from the end of its spring stroke until it is clear;
+    :mod:`sepcasadi.runtime.hazard`) of ``strapon``, or the smallest over
+    all strap-ons; the gradient is that of the active entry of its sampled
+    form, through the integrator's sensitivities
+    (:class:`sepcasadi.runtime.evaluator.Evaluator`). ``parameters`` are
+    model-parameter names (``model.params.names``).
     """
     model = build_model(problem) if model is None else model
     _check_names(model, parameters, strapon)
     sim = problem.simulation
+    chosen = None if strapon is None else [strapon]
     ev = make_evaluator(model, output_grid(sim), list(parameters), IntegratorSettings.of(sim))
-    metric = window_metric(model, problem.analysis.window,
-                           None if strapon is None else [strapon])
-    active, grad = ev.metric_gradient(metric, ev.nominal)
-    return ClearanceGradient(active.value, dict(zip(parameters, map(float, grad), strict=True)),
-                             active.output, active.t)
+    active, grad = ev.metric_gradient(GridHazardMetric.of(model, chosen), ev.nominal)
+    traj = _simulate(model, model.params.nominal(), sim)
+    hazard = hazard_metric(traj)
+    head = hazard if strapon is None else hazard.body(strapon)
+    window = window_metric(model, problem.analysis.window, chosen).evaluate(traj)
+    return ClearanceGradient(
+        head.min_clearance_m, dict(zip(parameters, map(float, grad), strict=True)),
+        active.output, head.t_min_clearance_s if strapon else min(
+            hazard.bodies, key=lambda b: b.min_clearance_m).t_min_clearance_s,
+        active.value, window.value, head.collision, head.verdict)

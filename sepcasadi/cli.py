@@ -272,8 +272,12 @@ def _execute(cmd: Command, problem: Problem, args: argparse.Namespace, folder: P
 
 
 def _fallback_console(command: str, name: str, summary: dict[str, Any]) -> list[str]:
-    return [f"{command} {name}: {verdict(summary)}", *clearance_lines(summary),
-            *warning_lines(summary.get("warnings", []))]
+    lines = [f"{command} {name}: {verdict(summary)}", *clearance_lines(summary)]
+    if "max_rel_error" in summary:
+        err = summary["max_rel_error"]
+        lines.append("  generated C against the CasADi Functions: " + (
+            "not checked (no C compiler)" if err is None else f"max_rel_error {err:.2e}"))
+    return [*lines, *warning_lines(summary.get("warnings", []))]
 
 
 @contextmanager

@@ -17,6 +17,7 @@ checked (``checked: false``, ``check_message``, a warning).
 
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 from typing import Any
@@ -46,7 +47,8 @@ from sepcasadi.runtime.compiler import (
     requested_compiler,
     run_make,
 )
-from sepcasadi.runtime.metrics import clearance_summary
+from sepcasadi.runtime.hazard import hazard_metric
+from sepcasadi.runtime.metrics import beta_validity_warnings, clearance_summary
 from sepcasadi.runtime.simulate import Trajectory, simulate
 from sepcasadi.version import __version__
 
@@ -74,7 +76,7 @@ def generate(problem: Problem, folder: Path, compiler: Compiler | None,
     opts = write_sources(folder, model, ex, p, problem.name, __version__)
     reference = simulate(model, p, problem.simulation)
     symbolic = ex["trajectory"](p)
-    summary: dict[str, Any] = {**clearance_summary(reference), "warnings": []}
+    summary = verification_summary(reference)
     summary["fixed_step"] = fixed_step_error(ex, symbolic, reference)
     summary["fixed_step_trajectory"] = _trajectory_bodies(ex, symbolic)
     summary["optimisation"] = opts
@@ -89,6 +91,23 @@ def generate(problem: Problem, folder: Path, compiler: Compiler | None,
                                           n_points))
     summary["files"] = sorted(f.name for f in folder.iterdir())
     return summary
+
+
+def verification_summary(reference: Trajectory) -> dict[str, Any]:
+    """The one verdict of the verification run (CVODES at the nominal), as every command's.
+
+    The headline keys are the hazard metric's (``collision``, ``verdict``,
+    ``min_clearance_m``, ``bodies``, ``contacts``, ``definitions``); the
+    whole-run minima stand beside them under names that say so.
+    """
+    hazard, whole = hazard_metric(reference), clearance_summary(reference)
+    head = hazard.as_summary()
+    for name, body in head["bodies"].items():
+        body["whole_run_min_clearance_m"] = whole["bodies"][name]["min_clearance_m"]
+    return {**head, "whole_run_min_clearance_m": whole["min_clearance_m"],
+            "strapon_pairs_min_clearance_m": dict(whole["strapon_pairs_min_clearance_m"]),
+            "warnings": [*hazard.warnings, *beta_validity_warnings(reference, {
+                n: math.degrees(v) for n, v in reference.model.rules.beta_max})]}
 
 
 def _trajectory_bodies(ex: ExportedFunctions, result: Any) -> dict[str, Any]:

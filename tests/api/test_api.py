@@ -132,25 +132,33 @@ def test_simulate_takes_parameters_by_name(two_body):
 
 
 def test_clearance_gradient_matches_central_differences_of_simulate():
-    """AD through the integrator against differences of independent runs."""
+    """The headline hazard metric as ``value``; AD through the integrator of its sampled
+    form against differences of independent runs."""
+    from sepcasadi.runtime.hazard import hazard_metric
+    from sepcasadi.runtime.metrics import window_metric
+
     problem = sc.load_problem(SHORT, {"simulation.rtol": 1e-12, "simulation.atol": 1e-12})
     names = ["strapons.windward.aero.multipliers.C_SF", "strapons.windward.mass"]
     model = sc.build_model(problem)
     sens = sc.clearance_gradient(problem, names, strapon="windward", model=model)
-    t0, t1 = problem.analysis.window
-    assert sens.output == sc.names.clearance("windward") and t0 <= sens.t_s <= t1
+    assert sens.output == sc.names.clearance("windward")
 
-    def metric(name: str, value: float) -> float:
-        traj = sc.simulate(problem, model, {name: value})
-        inside = (traj.t >= t0 - 1e-12) & (traj.t <= t1 + 1e-12)
-        return float(traj[sc.names.clearance("windward")][inside].min())
+    def hazard(name: str, value: float):
+        return hazard_metric(sc.simulate(problem, model, {name: value})).body("windward")
 
     p0 = model.params.nominal()
-    assert sens.value == pytest.approx(metric(names[0], p0[model.params.index(names[0])]),
-                                       abs=1e-9)
+    ref_traj = sc.simulate(problem, model)
+    ref = hazard_metric(ref_traj).body("windward")
+    assert sens.value == pytest.approx(ref.min_clearance_m, abs=1e-9)
+    assert sens.t_s == pytest.approx(ref.t_min_clearance_s, abs=1e-9)
+    assert sens.grid_value == pytest.approx(ref.grid_min_clearance_m, abs=1e-9)
+    assert sens.collision == ref.collision and sens.verdict == ref.verdict
+    window = window_metric(model, problem.analysis.window, ["windward"]).evaluate(ref_traj)
+    assert sens.window_min_clearance_m == pytest.approx(window.value, abs=1e-12)
     for name, h in zip(names, (1e-2, 1.0), strict=True):
         x = p0[model.params.index(name)]
-        fd = (metric(name, x + h) - metric(name, x - h)) / (2 * h)
+        fd = (hazard(name, x + h).grid_min_clearance_m
+              - hazard(name, x - h).grid_min_clearance_m) / (2 * h)
         assert sens.gradient[name] == pytest.approx(fd, rel=1e-4, abs=1e-10)
     with pytest.raises(ProblemError, match="no model parameter"):
         sc.clearance_gradient(problem, ["strapons.windward.mas"], model=model)
