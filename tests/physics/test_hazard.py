@@ -105,10 +105,16 @@ def test_collision_first_contact_against_fine_search():
 
 def test_summary_has_exactly_the_contract_keys(reapproach):
     summary = hazard_metric(reapproach[0]).as_summary()
-    assert set(summary) == {"collision", "min_clearance_m", "t_first_contact_s", "bodies"}
+    assert set(summary) == {"collision", "verdict", "reason", "min_clearance_m",
+                            "t_first_contact_s", "t_first_failure_s", "contacts", "bodies",
+                            "definitions"}
     assert set(summary["bodies"][S]) == {
-        "collision", "min_clearance_m", "t_min_clearance_s", "parts", "clearance_at_clear_m",
-        "initial_clearance_m", "t_release_s", "t_clear_s", "t_first_contact_s"}
+        "collision", "verdict", "reason", "min_clearance_m", "t_min_clearance_s", "parts",
+        "clearance_at_clear_m", "initial_clearance_m", "t_release_s", "t_clear_s",
+        "t_first_contact_s", "contacts"}
+    for c in summary["contacts"]:
+        assert set(c) == {"body", "partner", "t_s", "feature", "partner_feature", "depth_m",
+                          "class", "failure", "outside_aero_validity", "max_abs_beta_deg"}
 
 
 def test_not_clear_by_t_final_warns():
