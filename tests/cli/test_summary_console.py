@@ -34,10 +34,10 @@ def test_console_gives_each_strapon_its_metric_and_time(capsys, tmp_path):
     s = summary(tmp_path / "s")
     body = s["bodies"]["booster"]
     assert code == 0
-    assert out[0].startswith("simulate verification_two_body: collision-free")
+    assert out[0].startswith("simulate verification_two_body: clear, min clearance")
     line = next(x for x in out if x.startswith("  booster: "))
-    assert line.startswith(f"  booster: min clearance {body['min_clearance_m']:.4f} m at t = "
-                           f"{body['t_min_clearance_s']:.3f} s ({body['parts'][0]} vs core "
+    assert line.startswith(f"  booster: clear of the core (min {body['min_clearance_m']:.4f} m "
+                           f"at {body['t_min_clearance_s']:.3f} s, {body['parts'][0]} vs core "
                            f"{body['parts'][1]})")
     assert "not clear by t_final" in line  # bodies at rest never pass the core
     assert out[-1] == f"-> {tmp_path / 's'}/summary.json"
