@@ -11,9 +11,13 @@ depend on the chunk size or the number of workers. ``workers`` > 1 starts a
 workers must have sepcasadi installed). Interrupted (Ctrl-C), the study
 returns what finished, marked partial.
 
-A sample fails (counts towards ``p_collision``) when its hazard metric
-reports a collision, its minimum clearance is below
-``dispersions.requirement_m``, or its integration failed. After the run the
+A sample fails (counts towards ``p_collision``) by the one verdict
+(:mod:`sepcasadi.studies.monte_carlo_verdict`, the classification of
+:mod:`sepcasadi.runtime.verdict`): a contact with the core, two strap-ons
+touching before both are clear (and after, under ``analysis.pair_contact:
+failure``), its hazard minimum clearance below ``dispersions.requirement_m``,
+or its integration failed; ``failures_by_class`` counts each, and pair
+contacts after both are clear are counted whether they fail or not. After the run the
 first ``check`` samples are re-run accurately
 (:mod:`sepcasadi.studies.monte_carlo_check`). With no failure, an
 importance-sampling estimate follows (:mod:`sepcasadi.studies.monte_carlo_rare`).
@@ -24,18 +28,26 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from scipy.special import ndtr
 
 from sepcasadi.errors import ProblemError
+from sepcasadi.model.model import VerdictRules
 from sepcasadi.problem.schema import Problem
 from sepcasadi.runtime.progress import SILENT, Progress
 from sepcasadi.runtime.settings import IntegratorSettings
+from sepcasadi.runtime.verdict import definitions
 from sepcasadi.studies.monte_carlo_batch import resolve_backend
 from sepcasadi.studies.monte_carlo_check import AccuracyCheck, accuracy_check
 from sepcasadi.studies.monte_carlo_dask import run_on_dask
-from sepcasadi.studies.monte_carlo_eval import ChunkResult, SampleEvaluator, sample_evaluator
+from sepcasadi.studies.monte_carlo_eval import (
+    ARRAYS,
+    ChunkResult,
+    SampleEvaluator,
+    sample_evaluator,
+)
 from sepcasadi.studies.monte_carlo_fast import RK4_CHUNK
 from sepcasadi.studies.monte_carlo_rare import (
     ImportanceEstimate,
@@ -43,6 +55,7 @@ from sepcasadi.studies.monte_carlo_rare import (
     importance_estimate,
 )
 from sepcasadi.studies.monte_carlo_stats import MonteCarloStats, monte_carlo_stats
+from sepcasadi.studies.monte_carlo_verdict import ChunkVerdict, judge, strapon_pairs
 
 
 @dataclass(frozen=True)
@@ -73,7 +86,10 @@ class MonteCarloResult:
     Per sample and strap-on (columns in ``strapons`` order): the hazard
     metric's ``clearance_by_strapon`` (min_clearance_m, NaN where the
     integration failed), ``t_clearance_by_strapon``, ``t_contact_by_strapon``
-    (NaN: no contact), ``collision_by_strapon`` and ``parts``.
+    (first contact with any partner; NaN: none), ``collision_by_strapon`` (a
+    failure-class contact), ``t_core_contact_by_strapon``, ``t_clear_by_strapon``
+    and ``parts``; per pair of ``pairs`` (strap-on indices) ``t_pair_contact``.
+    ``verdict`` classifies them (:func:`~sepcasadi.studies.monte_carlo_verdict.judge`).
     """
 
     problem_name: str
@@ -97,8 +113,23 @@ class MonteCarloResult:
     backend: str
     settings: IntegratorSettings
     entry_of: tuple[int, ...]  # per name, its dispersion entry (a group shares one)
+    t_core_contact_by_strapon: np.ndarray
+    t_clear_by_strapon: np.ndarray
+    t_pair_contact: np.ndarray
+    pairs: tuple[tuple[int, int], ...]
+    rules: VerdictRules
+    units: tuple[str, ...]  # per name, its unit
+    definitions: dict[str, Any]  # the verdict's (runtime.verdict.definitions) and the failures'
     accuracy: AccuracyCheck | None = None
     importance: ImportanceEstimate | None = None
+
+    @property
+    def verdict(self) -> ChunkVerdict:
+        """Every sample's contacts classified, its failure class (the one verdict)."""
+        return judge(self.t_core_contact_by_strapon, self.t_pair_contact,
+                     self.t_clear_by_strapon, self.clearance_by_strapon,
+                     np.array([f is not None for f in self.failed], dtype=bool), self.pairs,
+                     self.strapons, self.rules, self.requirement_m)
 
     @property
     def clearance(self) -> np.ndarray:
@@ -107,9 +138,9 @@ class MonteCarloResult:
 
     @property
     def fails(self) -> np.ndarray:
-        """Per sample: collision, below the requirement, or failed integration."""
-        return sample_fails(self.clearance_by_strapon, self.collision_by_strapon,
-                            self.requirement_m)
+        """Per sample: a failure class (the one verdict: a failure-class contact, below
+        the requirement, or failed integration)."""
+        return self.verdict.fails
 
     @property
     def trajectories_per_s(self) -> float:
@@ -117,11 +148,13 @@ class MonteCarloResult:
         return len(self.index) / self.elapsed_s if self.elapsed_s > 0 else float("nan")
 
 
-def sample_fails(clearance: np.ndarray, collision: np.ndarray, requirement_m: float) -> np.ndarray:
-    """Per row: any strap-on colliding, below the requirement, or NaN (failed)."""
-    with np.errstate(invalid="ignore"):
-        below = ~(clearance >= requirement_m)  # NaN counts as below
-    return (below | collision).any(axis=1)
+def verdict_of(ev: SampleEvaluator, res: dict | ChunkResult) -> ChunkVerdict:
+    """The one verdict of merged chunk results ``res`` (a dict of :func:`_merge` or a chunk)."""
+    get = res.__getitem__ if isinstance(res, dict) else lambda k: getattr(res, k)
+    failed = np.array([f is not None for f in get("failed")], dtype=bool)
+    return judge(get("t_core_contact"), get("t_pair_contact"), get("t_clear"), get("clearance"),
+                 failed, strapon_pairs(ev.model), ev.model.strapon_names, ev.model.rules,
+                 ev.requirement_m)
 
 
 def chunks(n: int, size: int) -> list[tuple[int, int]]:
@@ -161,8 +194,7 @@ def _merge(done: list[ChunkResult]) -> dict[str, np.ndarray | tuple]:
     done = sorted(done, key=lambda c: int(c.index[0]))
     out: dict[str, np.ndarray | tuple] = {
         k: np.concatenate([getattr(c, k) for c in done])
-        for k in ("index", "values", "clearance", "t_clearance", "t_contact", "collision",
-                  "log_weight")}
+        for k in ("index", "values", "log_weight", *ARRAYS)}
     out["parts"] = tuple(p for c in done for p in c.parts)
     out["failed"] = tuple(f for c in done for f in c.failed)
     return out
@@ -177,8 +209,7 @@ def _importance(problem: Problem, ev: SampleEvaluator, opts: MonteCarloOptions, 
     def clearance_of(z: np.ndarray) -> tuple[float, bool]:
         values = plan.values(plan.deviations_of(ndtr(z[None, :])))
         r = ev.evaluate(np.array([-1]), values)
-        fails = sample_fails(r.clearance, r.collision, req)
-        return float(np.min(r.clearance)), bool(fails[0])
+        return float(np.min(r.clearance)), bool(verdict_of(ev, r).fails[0])
 
     z = plan.normals(seed, 0, len(plain["index"]))  # the plain run is complete: 0 .. n-1
     clear = np.min(plain["clearance"], axis=1)
@@ -187,8 +218,7 @@ def _importance(problem: Problem, ev: SampleEvaluator, opts: MonteCarloOptions, 
     if cut or not done:
         return None  # interrupted: no estimate rather than one on fewer samples than asked
     res = _merge(done)
-    fails = sample_fails(res["clearance"], res["collision"], req)
-    return importance_estimate(fails, res["log_weight"], design)
+    return importance_estimate(verdict_of(ev, res).fails, res["log_weight"], design)
 
 
 def run_monte_carlo(problem: Problem, options: MonteCarloOptions | None = None,
@@ -217,7 +247,8 @@ def run_monte_carlo(problem: Problem, options: MonteCarloOptions | None = None,
     elapsed = time.perf_counter() - start
     res = _merge(done)
     req = problem.dispersions.requirement_m
-    fails = sample_fails(res["clearance"], res["collision"], req)
+    verdict = verdict_of(ev, res)
+    fails = verdict.fails
     per_sample = np.min(res["clearance"], axis=1)
     check = None if partial else accuracy_check(ev, ChunkResult(**res), opts.check)
     n_is = opts.importance if opts.importance is not None else (0 if fails.any() else n)
@@ -228,6 +259,23 @@ def run_monte_carlo(problem: Problem, options: MonteCarloOptions | None = None,
         problem.name, ev.plan.names, ev.model.strapon_names, seed, n,
         res["index"], res["values"], res["clearance"], res["t_clearance"], res["t_contact"],
         res["collision"], res["parts"], res["failed"], req,
-        monte_carlo_stats(ev.plan.names, res["values"], per_sample, fails),
+        monte_carlo_stats(ev.plan.names, res["values"], per_sample, verdict,
+                          ev.model.strapon_names),
         max(1, opts.workers), elapsed, partial, ev.runner.backend, ev.runner.settings,
-        ev.plan.entry_of, check, rare)
+        ev.plan.entry_of, res["t_core_contact"], res["t_clear"], res["t_pair_contact"],
+        strapon_pairs(ev.model),
+        ev.model.rules, tuple(ev.model.params.units[i] for i in ev.plan.indices),
+        _definitions(problem, ev), check, rare)
+
+
+def _definitions(problem: Problem, ev: SampleEvaluator) -> dict[str, Any]:
+    """The one verdict's definitions, with what makes a Monte Carlo sample fail."""
+    base = definitions(ev.model.rules, problem.analysis.clear_distance)
+    return {**base, "analysis_requirement_m": base["requirement_m"],
+            "requirement_m": ev.requirement_m,
+            "requirement": "dispersions.requirement_m: a sample with no failure contact fails "
+                           "when its hazard min_clearance_m is below it",
+            "failure_class": "per sample: failed (integration), else the class of its earliest "
+                             "failure-class contact (core, pair_before_clear, or "
+                             "pair_after_clear under analysis.pair_contact: failure), else "
+                             "requirement, else none; the counts sum to the failures"}

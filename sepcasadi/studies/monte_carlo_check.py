@@ -8,8 +8,11 @@ first ``k`` samples of a run are integrated again by
 assessed by :func:`~sepcasadi.runtime.hazard.hazard_metric`. Over the
 samples both sides integrate (``n_compared``): the largest per-strap-on
 differences of the minimum clearance, its time and the first contact's time
-(where both report one), and the collision flags that differ (a contact on
-one side only is one); a sample failing on one side only is a
+(where both report one), the collision flags that differ (a failure-class
+contact on one side only is one), and the classes that differ (one verdict,
+:func:`~sepcasadi.studies.monte_carlo_verdict.judge` on both sides): each
+sample's ``failure_class`` and each pair contact's class (a contact on one
+side only is one); a sample failing on one side only is a
 ``failed_mismatches``.
 """
 
@@ -21,9 +24,10 @@ import numpy as np
 
 from sepcasadi.errors import IntegrationError
 from sepcasadi.problem.schema import Simulation
-from sepcasadi.runtime.hazard import HazardEvaluator, hazard_metric
+from sepcasadi.runtime.hazard import HazardEvaluator, HazardMetric, hazard_metric
 from sepcasadi.runtime.simulate import make_simulator, output_grid
-from sepcasadi.studies.monte_carlo_eval import ChunkResult, SampleEvaluator
+from sepcasadi.studies.monte_carlo_eval import ARRAYS, ChunkResult, SampleEvaluator, metric_arrays
+from sepcasadi.studies.monte_carlo_verdict import ChunkVerdict, judge, strapon_pairs
 
 #: The accuracy a batch sample's clearance must keep against the accurate re-run [m].
 TOLERANCE_M = 1e-3
@@ -38,13 +42,16 @@ class AccuracyCheck:
     n: int
     max_clearance_diff_m: float  # NaN: nothing compared
     max_time_diff_s: float
-    # max_clearance_diff_m <= TOLERANCE_M, no flag differs, no sample fails on one side only
+    # max_clearance_diff_m <= TOLERANCE_M, no flag or class differs, no sample fails on
+    # one side only
     within_tolerance: bool
     collision_flag_mismatches: int = 0
     reference_output_interval_s: float | None = None
     max_contact_time_diff_s: float | None = None  # None: no strap-on in contact on both sides
     n_compared: int = 0  # samples both sides integrated
     failed_mismatches: int = 0  # samples failed on one side only
+    failure_class_mismatches: int = 0  # samples whose failure_class differs
+    contact_class_mismatches: int = 0  # pair and core contacts whose class differs
 
     def as_summary(self) -> dict:
         """The summary.json entry."""
@@ -54,6 +61,8 @@ class AccuracyCheck:
                 "max_contact_time_diff_s": self.max_contact_time_diff_s,
                 "collision_flag_mismatches": self.collision_flag_mismatches,
                 "failed_mismatches": self.failed_mismatches,
+                "failure_class_mismatches": self.failure_class_mismatches,
+                "contact_class_mismatches": self.contact_class_mismatches,
                 "reference_output_interval_s": self.reference_output_interval_s,
                 "tolerance_m": TOLERANCE_M, "within_tolerance": self.within_tolerance}
 
@@ -63,32 +72,25 @@ def reference_simulation(sim: Simulation) -> Simulation:
     return sim.model_copy(update={"n_output": (sim.n_output - 1) * DENSE + 1})
 
 
-def accurate_clearances(ev: SampleEvaluator, values: np.ndarray
-                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Per sample and strap-on, (min clearance, its time, first contact's time (NaN:
-    none), collision) the accurate way.
+def accurate_clearances(ev: SampleEvaluator, values: np.ndarray) -> dict[str, np.ndarray]:
+    """Per sample the chunk arrays (:data:`~sepcasadi.studies.monte_carlo_eval.ARRAYS`)
+    the accurate way, and ``failed`` (bool per sample).
 
     NaN (and False) where the integration fails.
     """
     sim = reference_simulation(ev.problem.simulation)
     run = make_simulator(ev.model, sim)
     hz = HazardEvaluator.of(ev.model, len(output_grid(sim)))
-    ns = len(ev.model.strapon_names)
-    c, t, tc = (np.full((len(values), ns), np.nan) for _ in range(3))
-    hit = np.zeros((len(values), ns), dtype=bool)
-    for r, row in enumerate(values):
+    metrics: list[HazardMetric | None] = []
+    for row in values:
         p = ev.model.params.nominal()
         p[list(ev.plan.indices)] = row
         try:
-            h = hazard_metric(run(p), hz)
+            metrics.append(hazard_metric(run(p), hz))
         except IntegrationError:
-            continue
-        c[r] = [b.min_clearance_m for b in h.bodies]
-        t[r] = [b.t_min_clearance_s for b in h.bodies]
-        tc[r] = [np.nan if b.t_first_contact_s is None else b.t_first_contact_s
-                 for b in h.bodies]
-        hit[r] = [b.collision for b in h.bodies]
-    return c, t, tc, hit
+            metrics.append(None)
+    return {**metric_arrays(metrics, ev.model, ev.requirement_m),
+            "failed": np.array([h is None for h in metrics], dtype=bool)}
 
 
 def _worst(d: np.ndarray) -> float:
@@ -100,8 +102,9 @@ def accuracy_check(ev: SampleEvaluator, chunk: ChunkResult, k: int) -> AccuracyC
     k = min(k, len(chunk.index))
     if k < 1:
         return None
-    c, t, tc, hit = accurate_clearances(ev, chunk.values[:k])
-    ok_ref = np.isfinite(c).all(axis=1)
+    ref = accurate_clearances(ev, chunk.values[:k])
+    c, t, tc, hit = (ref[key] for key in ("clearance", "t_clearance", "t_contact", "collision"))
+    ok_ref = ~ref["failed"]
     ok_run = np.array([f is None for f in chunk.failed[:k]], dtype=bool)
     both = ok_ref & ok_run
     worst_c = _worst(np.abs(c - chunk.clearance[:k])[both])
@@ -109,8 +112,21 @@ def accuracy_check(ev: SampleEvaluator, chunk: ChunkResult, k: int) -> AccuracyC
     contact = _worst(np.abs(tc - chunk.t_contact[:k])[both])  # NaN unless both have one
     flags = int((hit != chunk.collision[:k])[both].sum())
     failed = int((ok_ref != ok_run).sum())
+    mine = _verdict(ev, {key: getattr(chunk, key)[:k] for key in ARRAYS}, ~ok_run)
+    theirs = _verdict(ev, ref, ref["failed"])
+    classes = int((mine.failure_class != theirs.failure_class)[both].sum())
+    core = np.isfinite(chunk.t_core_contact[:k]) != np.isfinite(ref["t_core_contact"])
+    contacts = int((mine.pair_class != theirs.pair_class)[both].sum() + core[both].sum())
     sim = reference_simulation(ev.problem.simulation)
     return AccuracyCheck(
-        k, worst_c, worst_t, bool(worst_c <= TOLERANCE_M and flags == 0 and failed == 0),
+        k, worst_c, worst_t,
+        bool(worst_c <= TOLERANCE_M and flags == 0 and failed == 0 and classes == 0
+             and contacts == 0),
         flags, sim.t_final / (sim.n_output - 1),
-        None if np.isnan(contact) else contact, int(both.sum()), failed)
+        None if np.isnan(contact) else contact, int(both.sum()), failed, classes, contacts)
+
+
+def _verdict(ev: SampleEvaluator, a: dict[str, np.ndarray], failed: np.ndarray) -> ChunkVerdict:
+    return judge(a["t_core_contact"], a["t_pair_contact"], a["t_clear"], a["clearance"], failed,
+                 strapon_pairs(ev.model), ev.model.strapon_names, ev.model.rules,
+                 ev.requirement_m)

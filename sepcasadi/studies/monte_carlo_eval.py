@@ -7,7 +7,9 @@ process, or once per Dask worker by the plugin of
 (:mod:`sepcasadi.studies.dispersion`), integrates each through its
 :class:`~sepcasadi.studies.monte_carlo_batch.BatchRunner` and keeps the
 hazard metric (:mod:`sepcasadi.runtime.hazard`) per strap-on: minimum
-clearance, its time and parts, first contact time, collision. A sample
+clearance, its time and parts, its first contact with the core, each pair's
+first contact and ``t_clear``, classified by the one verdict
+(:func:`~sepcasadi.studies.monte_carlo_verdict.judge`). A sample
 whose integration fails is kept, flagged ``failed`` with its message, and
 counted as a collision by the statistics (unknown clearance is not assumed
 safe).
@@ -19,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sepcasadi import names
 from sepcasadi.errors import IntegrationError
 from sepcasadi.model.build import build_model
 from sepcasadi.model.model import Model
@@ -27,6 +30,7 @@ from sepcasadi.runtime.hazard import HazardMetric
 from sepcasadi.studies.dispersion import DispersionPlan, dispersion_plan
 from sepcasadi.studies.monte_carlo_batch import BATCH_SETTINGS, BatchRunner, batch_runner
 from sepcasadi.studies.monte_carlo_fast import FastRunner, fast_runner
+from sepcasadi.studies.monte_carlo_verdict import judge, strapon_pairs
 
 
 @dataclass(frozen=True)
@@ -41,26 +45,52 @@ class ChunkResult:
     values: np.ndarray  # (m, n_names) dispersed parameter values
     clearance: np.ndarray  # (m, n_strapons) min_clearance_m
     t_clearance: np.ndarray  # (m, n_strapons) t_min_clearance_s
-    t_contact: np.ndarray  # (m, n_strapons) t_first_contact_s (NaN: none)
-    collision: np.ndarray  # (m, n_strapons) bool
+    t_contact: np.ndarray  # (m, n_strapons) t_first_contact_s, any partner (NaN: none)
+    collision: np.ndarray  # (m, n_strapons) bool: a failure-class contact (the one verdict)
     parts: tuple[tuple[str, ...], ...]  # per sample, per strap-on "strapon part/core part"
     failed: tuple[str | None, ...]  # per sample: None, or the integrator's message
     log_weight: np.ndarray  # (m,)
+    t_core_contact: np.ndarray  # (m, n_strapons) first contact with the core (NaN: none)
+    t_pair_contact: np.ndarray  # (m, n_pairs) each pair's first contact (strapon_pairs)
+    t_clear: np.ndarray  # (m, n_strapons) t_clear_s (NaN: never clear, or failed)
 
 
-def _rows(metrics: list[HazardMetric | None], ns: int) -> dict[str, np.ndarray]:
-    m = len(metrics)
-    out = {k: np.full((m, ns), np.nan) for k in ("clearance", "t_clearance", "t_contact")}
-    out["collision"] = np.zeros((m, ns), dtype=bool)
+#: The per-strap-on and per-pair arrays of a chunk (merged and copied by row).
+ARRAYS = ("clearance", "t_clearance", "t_contact", "collision", "t_core_contact",
+          "t_pair_contact", "t_clear")
+
+
+def metric_arrays(metrics: list[HazardMetric | None], model: Model,
+                  requirement_m: float) -> dict[str, np.ndarray]:
+    """The :data:`ARRAYS` of hazard metrics (None: failed), collision by the one verdict.
+
+    The contact times come from each metric's ``contacts``; ``collision`` and
+    ``t_contact`` from :func:`~sepcasadi.studies.monte_carlo_verdict.judge`
+    (the same classification the metric made; every backend goes through it).
+    """
+    m, ns, pairs = len(metrics), len(model.strapon_names), strapon_pairs(model)
+    out = {k: np.full((m, ns), np.nan) for k in ("clearance", "t_clearance", "t_core_contact",
+                                                 "t_clear")}
+    out["t_pair_contact"] = np.full((m, len(pairs)), np.nan)
+    col = {(model.strapon_names[a], model.strapon_names[b]): k
+           for k, (a, b) in enumerate(pairs)}
     for r, h in enumerate(metrics):
         if h is None:
             continue
         for j, b in enumerate(h.bodies):
             out["clearance"][r, j] = b.min_clearance_m
             out["t_clearance"][r, j] = b.t_min_clearance_s
-            out["t_contact"][r, j] = np.nan if b.t_first_contact_s is None else b.t_first_contact_s
-            out["collision"][r, j] = b.collision
-    return out
+            out["t_clear"][r, j] = np.nan if b.t_clear_s is None else b.t_clear_s
+        for c in h.contacts:
+            if c.partner == names.CORE:
+                out["t_core_contact"][r, model.strapon_names.index(c.body)] = c.t_s
+            else:
+                out["t_pair_contact"][r, col[(c.body, c.partner)]] = c.t_s
+    failed = np.array([h is None for h in metrics], dtype=bool)
+    v = judge(out["t_core_contact"], out["t_pair_contact"], out["t_clear"], out["clearance"],
+              failed, pairs, model.strapon_names, model.rules, requirement_m)
+    return {**out, "collision": v.collision, "t_contact": v.t_contact}
+
 
 
 @dataclass(frozen=True)
@@ -73,6 +103,11 @@ class SampleEvaluator:
     runner: BatchRunner | FastRunner
     fallback: BatchRunner | None = None  # rk4: for the samples it cannot take (FastRunner.redo)
 
+    @property
+    def requirement_m(self) -> float:
+        """The Monte Carlo requirement, ``dispersions.requirement_m`` [m]."""
+        return self.problem.dispersions.requirement_m
+
     def evaluate(self, index: np.ndarray, values: np.ndarray,
                  log_weight: np.ndarray | None = None) -> ChunkResult:
         """The hazard metric of the samples ``values`` (rows) numbered ``index``."""
@@ -83,15 +118,13 @@ class SampleEvaluator:
         P = np.tile(base, (len(index), 1))
         P[:, list(self.plan.indices)] = values
         r = self.runner.chunk(P)  # the whole chunk in one go
-        out = ChunkResult(index=np.asarray(index), values=values, clearance=r.clearance,
-                          t_clearance=r.t_clearance, t_contact=r.t_contact,
-                          collision=r.collision, parts=r.parts, failed=r.failed, log_weight=lw)
+        out = ChunkResult(index=np.asarray(index), values=values, parts=r.parts,
+                          failed=r.failed, log_weight=lw, **{k: getattr(r, k) for k in ARRAYS})
         redo = np.flatnonzero(self.runner.redo(r))
         if not redo.size or self.fallback is None:
             return out
         slow = self._one_by_one(self.fallback, out.index[redo], values[redo], lw[redo])
-        arrays = {k: getattr(out, k).copy() for k in ("clearance", "t_clearance", "t_contact",
-                                                     "collision")}
+        arrays = {k: getattr(out, k).copy() for k in ARRAYS}
         parts, failed = list(out.parts), list(out.failed)
         for j, row in enumerate(redo):
             for k, v in arrays.items():
@@ -118,7 +151,8 @@ class SampleEvaluator:
         parts = tuple(tuple("/".join(b.parts) for b in h.bodies) if h else ("",) * ns
                       for h in metrics)
         return ChunkResult(index=index, values=values, parts=parts,
-                           failed=tuple(failed), log_weight=lw, **_rows(metrics, ns))
+                           failed=tuple(failed), log_weight=lw,
+                           **metric_arrays(metrics, self.model, self.requirement_m))
 
     def run_chunk(self, seed: int, start: int, stop: int,
                   shift: np.ndarray | None = None) -> ChunkResult:

@@ -70,6 +70,7 @@ from sepcasadi.studies.monte_carlo_refine import (
     first_down,
     minimum,
 )
+from sepcasadi.studies.monte_carlo_verdict import judge, strapon_pairs
 
 RK4_CHUNK = 256  # samples per call in the study (rate flat from ~64 on; memory ~25 MB)
 
@@ -108,8 +109,10 @@ class ChunkMetric:
     t_clearance: np.ndarray
     t_release: np.ndarray
     t_clear: np.ndarray  # NaN: not clear by t_final
-    t_contact: np.ndarray
-    collision: np.ndarray
+    t_contact: np.ndarray  # first contact, any partner
+    collision: np.ndarray  # a failure-class contact (the one verdict)
+    t_core_contact: np.ndarray  # first contact with the core
+    t_pair_contact: np.ndarray  # (m, n_pairs): each pair's first contact (strapon_pairs)
     parts: tuple[tuple[str, ...], ...]
     failed: tuple[str | None, ...]
 
@@ -159,7 +162,8 @@ class StraponBlocks:
     stroke: int | None  # in the light rows (None: no springs)
     margin: int
     clearance: int  # in the heavy rows
-    pairs: tuple[int, ...]  # in the heavy rows
+    pairs: tuple[int, ...]  # in the heavy rows (the pairs this strap-on comes first in)
+    partners: tuple[int, ...]  # the other strap-on of each of those pairs
     light: dict[int, ca.Function]  # all light rows
     core: dict[int, ca.Function]  # (clearance to the core, parts code)
     pair: tuple[dict[int, ca.Function], ...]  # one clearance to another strap-on each
@@ -193,22 +197,31 @@ class FastRunner:
         t_end = np.maximum(t_rel, t_clr)
         c = ch.H[:, sb.clearance]
         val, t_min, rows = minimum(ch, sb.core, c, th, t_rel, t_end)
-        hits = [contact(ch, sb.core, th, c)]
-        hits += [contact(ch, f, th, ch.H[:, k]) for k, f in zip(sb.pairs, sb.pair, strict=True)]
-        t_hit = contact_by_minimum(ch, sb.core, th, c, val, t_min, np.min(hits, axis=0))
+        t_core = contact_by_minimum(ch, sb.core, th, c, val, t_min, contact(ch, sb.core, th, c))
+        pairs = [contact(ch, f, th, ch.H[:, k]) for k, f in zip(sb.pairs, sb.pair, strict=True)]
         return {"clearance": val, "t_clearance": t_min, "t_release": t_rel,
                 "t_clear": np.where(cleared, t_clr, np.nan),
-                "t_contact": np.where(np.isfinite(t_hit), t_hit, np.nan),
-                "collision": np.isfinite(t_hit), "code": np.round(rows[:, 1]).astype(int)}
+                "t_core_contact": np.where(np.isfinite(t_core), t_core, np.nan),
+                "t_pairs": [np.where(np.isfinite(t), t, np.nan) for t in pairs],
+                "code": np.round(rows[:, 1]).astype(int)}
 
     def chunk(self, P: np.ndarray) -> ChunkMetric:
         """The hazard metric of each row of ``P`` (module)."""
         ch = _Chunk(self.batch, P, self._maps)
         per = [self._strapon(ch, sb) for sb in self.strapons]
         ok = np.isfinite(ch.X).all(axis=(1, 2)) & np.isfinite(ch.H).all(axis=(1, 2))
-        out = {k: np.stack([d[k] for d in per], axis=1) for k in per[0] if k != "code"}
-        for k, v in out.items():
-            v[~ok] = False if k == "collision" else np.nan
+        out = {k: np.stack([d[k] for d in per], axis=1) for k in per[0]
+               if k not in ("code", "t_pairs")}
+        t_pair = [t for d in per for t in d["t_pairs"]]  # strapon_pairs order
+        out["t_pair_contact"] = (np.stack(t_pair, axis=1) if t_pair
+                                 else np.zeros((len(P), 0)))
+        for v in out.values():
+            v[~ok] = np.nan
+        # collision and first contact by the one verdict (the requirement plays no part)
+        v = judge(out["t_core_contact"], out["t_pair_contact"], out["t_clear"],
+                  out["clearance"], ~ok, strapon_pairs(self.model), self.model.strapon_names,
+                  self.model.rules, 0.0)
+        out["collision"], out["t_contact"] = v.collision, v.t_contact
         parts = tuple(tuple(self._parts(P[r], int(d["code"][r]), i) if ok[r] else ""
                             for i, d in enumerate(per)) for r in range(len(P)))
         failed = tuple(None if g else "RK4 integration: states not finite" for g in ok)
@@ -252,6 +265,8 @@ def fast_runner(model: Model, sim: Simulation, grid: FastGrid = GRID,
     light = [rows[lay[k]] for lay in plain.layout for k in ("s", "m") if lay[k] is not None]
     heavy = [rows[lay["c"]] for lay in plain.layout]
     pairs = [[rows[k] for k, _ in lay["pairs"].values()] for lay in plain.layout]
+    partners = [tuple(model.strapon_names.index(o) for o in lay["pairs"])
+                for lay in plain.layout]
     heavy += sorted({r for pr in pairs for r in pr})
     specs: dict[str, list[int]] = {"light": light}
     for i, lay in enumerate(plain.layout):
@@ -268,6 +283,6 @@ def fast_runner(model: Model, sim: Simulation, grid: FastGrid = GRID,
     for i, (lay, pr) in enumerate(zip(plain.layout, pairs, strict=True)):
         strapons.append(StraponBlocks(
             None if lay["s"] is None else light.index(rows[lay["s"]]),
-            light.index(rows[lay["m"]]), i, tuple(heavy.index(r) for r in pr),
+            light.index(rows[lay["m"]]), i, tuple(heavy.index(r) for r in pr), partners[i],
             blocks["light"], blocks[f"core{i}"], tuple(blocks[f"pair{r}"] for r in pr)))
     return FastRunner(model, batch, tuple(strapons), grid)

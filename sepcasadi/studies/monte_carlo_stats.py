@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.stats import binomtest, spearmanr
 
+from sepcasadi.studies.monte_carlo_verdict import FAILURE_CLASSES, ChunkVerdict
+
 #: Clearance quantiles reported [-]: 1 %, the 3-sigma tail 0.135 %.
 QUANTILES = (0.01, 0.00135)
 
@@ -34,6 +36,15 @@ class MonteCarloStats:
     influence
         ``(parameter, Spearman rank correlation with the clearance)``, largest
         magnitude first.
+    failures_by_class
+        Per failure class (:data:`~sepcasadi.studies.monte_carlo_verdict.FAILURE_CLASSES`)
+        the samples failing by it, with its probability and 95 % intervals; the
+        counts sum to ``collisions``.
+    failures_by_class_by_strapon
+        Per strap-on, the same counts over its own contacts and clearance.
+    pair_after_clear, pair_after_clear_by_strapon
+        Samples with a pair contact after both strap-ons were clear (failure or
+        not, ``analysis.pair_contact``), overall and per strap-on involved.
     """
 
     n: int
@@ -43,6 +54,31 @@ class MonteCarloStats:
     p_collision_upper95: float
     clearance_quantiles_m: dict[str, float]
     influence: tuple[tuple[str, float], ...]
+    failures_by_class: dict[str, ClassCount]
+    failures_by_class_by_strapon: dict[str, dict[str, int]]
+    pair_after_clear: int
+    pair_after_clear_by_strapon: dict[str, int]
+
+
+@dataclass(frozen=True)
+class ClassCount:
+    """Samples failing by one class: count, estimate, two-sided 95 % interval, upper bound."""
+
+    count: int
+    p: float
+    ci95: tuple[float, float]
+    upper95: float
+
+
+def class_counts(failure_class: np.ndarray) -> dict[str, ClassCount]:
+    """:class:`ClassCount` of each failure class among ``failure_class`` (one per sample)."""
+    n = int(failure_class.size)
+    out = {}
+    for k in FAILURE_CLASSES:
+        count = int(np.count_nonzero(failure_class == k))
+        p, ci, upper = collision_probability(count, n)
+        out[k] = ClassCount(count, p, ci, upper)
+    return out
 
 
 def collision_probability(collisions: int, n: int) -> tuple[float, tuple[float, float], float]:
@@ -68,15 +104,21 @@ def influence_ranking(names: tuple[str, ...], values: np.ndarray,
 
 
 def monte_carlo_stats(names: tuple[str, ...], values: np.ndarray, clearance: np.ndarray,
-                      fails: np.ndarray) -> MonteCarloStats:
-    """Statistics of per-sample clearances ``clearance`` (n,) and failures ``fails`` (n,).
+                      verdict: ChunkVerdict, strapons: tuple[str, ...]) -> MonteCarloStats:
+    """Statistics of per-sample clearances ``clearance`` (n,) and their one verdict.
 
-    A failure is a sample below the requirement, a hazard-metric collision or
-    a failed integration (its clearance NaN: left out of the quantiles and
-    the ranking, counted as a failure).
+    A failure is a sample whose ``verdict.failure_class`` is not ``none``: a
+    failure-class contact, below the requirement or a failed integration (its
+    clearance NaN: left out of the quantiles and the ranking, counted as a
+    failure).
     """
     n = int(clearance.size)
+    fails = verdict.fails
     collisions = int(np.count_nonzero(fails))
+    by_strapon = {s: {k: int(np.count_nonzero(verdict.strapon_class[:, j] == k))
+                      for k in FAILURE_CLASSES} for j, s in enumerate(strapons)}
+    after_by = {s: int(np.count_nonzero(verdict.pair_after_clear_of(j)))
+                for j, s in enumerate(strapons)}
     p, ci, upper = collision_probability(collisions, n)
     ok = np.isfinite(clearance)
     c = clearance[ok] if ok.any() else np.array([np.nan])
@@ -84,4 +126,6 @@ def monte_carlo_stats(names: tuple[str, ...], values: np.ndarray, clearance: np.
     quant["min"] = float(c.min())
     return MonteCarloStats(n, collisions, p, ci, upper, quant,
                            influence_ranking(names, values[ok], clearance[ok]) if ok.sum() > 2
-                           else tuple((name, 0.0) for name in names))
+                           else tuple((name, 0.0) for name in names),
+                           class_counts(verdict.failure_class), by_strapon,
+                           int(np.count_nonzero(verdict.pair_after_clear)), after_by)

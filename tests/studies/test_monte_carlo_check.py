@@ -11,6 +11,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from sepcasadi.model.build import build_model
 from sepcasadi.problem.loader import load_problem
 from sepcasadi.studies import monte_carlo_check as mc
 from sepcasadi.studies.monte_carlo_eval import ChunkResult
@@ -20,22 +21,28 @@ NAN = np.nan
 
 
 def _chunk(clearance, t_contact, failed) -> ChunkResult:
+    """Contacts with the core at ``t_contact`` (NaN: none); no pair contact."""
     c, tc = np.array(clearance, float), np.array(t_contact, float)
     return ChunkResult(index=np.arange(len(c)), values=np.zeros((len(c), 1)), clearance=c,
                        t_clearance=np.full(c.shape, 0.5), t_contact=tc,
                        collision=np.isfinite(tc), parts=(), failed=tuple(failed),
-                       log_weight=np.zeros(len(c)))
+                       log_weight=np.zeros(len(c)), t_core_contact=tc,
+                       t_pair_contact=np.full((len(c), 1), NAN), t_clear=np.full(c.shape, 0.9))
 
 
 @pytest.fixture()
 def check(monkeypatch):
-    ev = SimpleNamespace(problem=load_problem(PROBLEMS / "paper_4deg.yaml"))
-    # reference: sample 0 clear, 1 in contact at 1.30 s on strap-on 1, 2 failed
+    problem = load_problem(PROBLEMS / "paper_4deg.yaml")
+    ev = SimpleNamespace(problem=problem, model=build_model(problem), requirement_m=0.0)
+    # reference: sample 0 clear, 1 in contact with the core at 1.30 s on strap-on 1, 2 failed
     c = np.array([[0.1, 0.2], [0.1, -0.01], [NAN, NAN]])
     tc = np.array([[NAN, NAN], [NAN, 1.30], [NAN, NAN]])
-    monkeypatch.setattr(mc, "accurate_clearances", lambda _ev, values: (
-        c[:len(values)], np.full(c.shape, 0.5)[:len(values)], tc[:len(values)],
-        np.isfinite(tc)[:len(values)]))
+    ref = {"clearance": c, "t_clearance": np.full(c.shape, 0.5), "t_contact": tc,
+           "collision": np.isfinite(tc), "t_core_contact": tc,
+           "t_pair_contact": np.full((3, 1), NAN), "t_clear": np.full(c.shape, 0.9),
+           "failed": np.array([False, False, True])}
+    monkeypatch.setattr(mc, "accurate_clearances", lambda _ev, values: {
+        k: v[:len(values)] for k, v in ref.items()})
     return lambda chunk: mc.accuracy_check(ev, chunk, len(chunk.index))
 
 
