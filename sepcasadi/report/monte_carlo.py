@@ -29,11 +29,11 @@ def _samples_head(result: MonteCarloResult) -> list[str]:
         head += [f"{s}.min_clearance_m [m]", f"{s}.t_min_clearance_s [s]", f"{s}.parts [-]",
                  f"{s}.t_clear_s [s]", f"{s}.t_core_contact_s [s]",
                  f"{s}.t_first_contact_s [s]", f"{s}.first_contact_partner [-]",
-                 f"{s}.collision [-]", f"{s}.failure_class [-]"]
+                 f"{s}.collision [-]", f"{s}.verdict [-]", f"{s}.failure_class [-]"]
     for a, b in result.pairs:
         pair = f"{result.strapons[a]}-{result.strapons[b]}"
         head += [f"{pair}.t_contact_s [s]", f"{pair}.contact_class [-]"]
-    return head + ["failure_class [-]", "fails [-]", "failed [-]"]
+    return head + ["verdict [-]", "failure_class [-]", "fails [-]", "failed [-]"]
 
 
 def write_samples_csv(result: MonteCarloResult, path: Path) -> None:
@@ -45,9 +45,10 @@ def write_samples_csv(result: MonteCarloResult, path: Path) -> None:
     ``<s>.t_core_contact_s`` (empty: no contact with the core),
     ``<s>.t_first_contact_s`` and ``<s>.first_contact_partner`` (``core`` or
     the other strap-on; empty: no contact), ``<s>.collision`` (a failure-class
-    contact) and ``<s>.failure_class``; per pair ``<a>-<b>.t_contact_s`` and
+    contact), ``<s>.verdict`` and ``<s>.failure_class``; per pair ``<a>-<b>.t_contact_s`` and
     ``<a>-<b>.contact_class`` (``pair_before_clear`` / ``pair_after_clear``;
-    empty: none); then the sample's ``failure_class`` (none, core,
+    empty: none); then the sample's ``verdict`` (clear, collision,
+    below_requirement, failed), ``failure_class`` (none, core,
     pair_before_clear, pair_after_clear, requirement, failed), ``fails`` and
     ``failed`` (the integrator's message, empty if none).
     """
@@ -63,10 +64,11 @@ def write_samples_csv(result: MonteCarloResult, path: Path) -> None:
                         _num(result.t_clear_by_strapon[r, j]),
                         _num(result.t_core_contact_by_strapon[r, j]),
                         _num(v.t_contact[r, j]), v.partner[r, j],
-                        bool(v.collision[r, j]), v.strapon_class[r, j]]
+                        bool(v.collision[r, j]), v.strapon_verdict[r, j],
+                        v.strapon_class[r, j]]
             for k in range(len(result.pairs)):
                 row += [_num(result.t_pair_contact[r, k]), v.pair_class[r, k]]
-            row += [v.failure_class[r], bool(v.fails[r]), result.failed[r] or ""]
+            row += [v.verdict[r], v.failure_class[r], bool(v.fails[r]), result.failed[r] or ""]
             out.writerow(row)
 
 

@@ -31,6 +31,7 @@ from sepcasadi.runtime.verdict import (
     PAIR_BEFORE_CLEAR,
     failure_mask,
     pair_class,
+    verdict_words,
 )
 
 NONE = "none"
@@ -60,7 +61,10 @@ class ChunkVerdict:
     its own), ``t_contact`` [s] and ``partner`` of its first contact (any
     class; NaN and ``""``: none), ``failure_class``. Per sample:
     ``failure_class`` (module) and ``pair_after_clear`` (a pair contact after
-    both were clear, failure or not).
+    both were clear, failure or not). ``verdict`` per sample and
+    ``strapon_verdict`` per strap-on: the words of
+    :func:`~sepcasadi.runtime.verdict.verdict_words` (``failed`` where the
+    integration failed).
     """
 
     pair_class: np.ndarray
@@ -70,6 +74,8 @@ class ChunkVerdict:
     strapon_class: np.ndarray
     failure_class: np.ndarray
     pair_after_clear: np.ndarray
+    verdict: np.ndarray
+    strapon_verdict: np.ndarray
     pairs: tuple[tuple[int, int], ...] = ()
 
     def pair_after_clear_of(self, i: int) -> np.ndarray:
@@ -158,4 +164,9 @@ def judge(t_core: np.ndarray, t_pair: np.ndarray, t_clear: np.ndarray, clearance
     fail_c = [core_cls[:, i] for i in range(ns)] + [pcls[:, k] for k in range(len(pairs))]
     sample = _class_of(fail_t, fail_c, below.any(axis=1), failed)
     after = (pcls == PAIR_AFTER_CLEAR).any(axis=1) if pairs else np.zeros(m, dtype=bool)
-    return ChunkVerdict(pcls, collision, t_first, partner, s_class, sample, after, pairs)
+    words = np.where(failed, FAILED, verdict_words(collision.any(axis=1),
+                                                   np.min(clearance, axis=1), requirement_m))
+    body_words = np.where(failed[:, None], FAILED,
+                          verdict_words(collision, clearance, requirement_m))
+    return ChunkVerdict(pcls, collision, t_first, partner, s_class, sample, after,
+                        words.astype(object), body_words.astype(object), pairs)
