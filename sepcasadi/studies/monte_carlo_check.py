@@ -103,17 +103,17 @@ def accuracy_check(ev: SampleEvaluator, chunk: ChunkResult, k: int) -> AccuracyC
     if k < 1:
         return None
     ref = accurate_clearances(ev, chunk.values[:k])
-    c, t, tc, hit = (ref[key] for key in ("clearance", "t_clearance", "t_contact", "collision"))
+    c, t, tc = (ref[key] for key in ("clearance", "t_clearance", "t_contact"))
     ok_ref = ~ref["failed"]
     ok_run = np.array([f is None for f in chunk.failed[:k]], dtype=bool)
     both = ok_ref & ok_run
     worst_c = _worst(np.abs(c - chunk.clearance[:k])[both])
     worst_t = _worst(np.abs(t - chunk.t_clearance[:k])[both])
     contact = _worst(np.abs(tc - chunk.t_contact[:k])[both])  # NaN unless both have one
-    flags = int((hit != chunk.collision[:k])[both].sum())
     failed = int((ok_ref != ok_run).sum())
     mine = _verdict(ev, {key: getattr(chunk, key)[:k] for key in ARRAYS}, ~ok_run)
     theirs = _verdict(ev, ref, ref["failed"])
+    flags = int((mine.collision != theirs.collision)[both].sum())
     classes = int((mine.failure_class != theirs.failure_class)[both].sum())
     core = np.isfinite(chunk.t_core_contact[:k]) != np.isfinite(ref["t_core_contact"])
     contacts = int((mine.pair_class != theirs.pair_class)[both].sum() + core[both].sum())

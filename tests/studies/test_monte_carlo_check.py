@@ -20,14 +20,16 @@ from tests.conftest import PROBLEMS
 NAN = np.nan
 
 
-def _chunk(clearance, t_contact, failed) -> ChunkResult:
-    """Contacts with the core at ``t_contact`` (NaN: none); no pair contact."""
+def _chunk(clearance, t_contact, failed, t_pair=None) -> ChunkResult:
+    """Contacts with the core at ``t_contact`` (NaN: none), the pair's at ``t_pair``;
+    both strap-ons clear at 0.9 s."""
     c, tc = np.array(clearance, float), np.array(t_contact, float)
+    tp = np.full((len(c), 1), NAN) if t_pair is None else np.array(t_pair, float)
     return ChunkResult(index=np.arange(len(c)), values=np.zeros((len(c), 1)), clearance=c,
                        t_clearance=np.full(c.shape, 0.5), t_contact=tc,
                        collision=np.isfinite(tc), parts=(), failed=tuple(failed),
                        log_weight=np.zeros(len(c)), t_core_contact=tc,
-                       t_pair_contact=np.full((len(c), 1), NAN), t_clear=np.full(c.shape, 0.9))
+                       t_pair_contact=tp, t_clear=np.full(c.shape, 0.9))
 
 
 @pytest.fixture()
@@ -69,3 +71,15 @@ def test_a_sample_failing_on_one_side_only_is_counted_and_fails_the_check(check)
     assert not a.within_tolerance
     s = a.as_summary()
     assert s["failed_mismatches"] == 2 and s["n_compared"] == 1 and s["samples"] == 3
+
+
+def test_a_pair_contact_on_one_side_only_is_a_class_mismatch(check):
+    """After both are clear (1.27 s > 0.9 s) it is no failure: no flag differs, but
+    the contact's class does; before (0.5 s) the sample's failure class differs too."""
+    same = ([[0.1, 0.2], [0.1, -0.01]], [[NAN, NAN], [NAN, 1.3]], [None, None])
+    after = check(_chunk(*same, t_pair=[[1.27], [NAN]]))
+    assert after.collision_flag_mismatches == 0 and after.failure_class_mismatches == 0
+    assert after.contact_class_mismatches == 1 and not after.within_tolerance
+    before = check(_chunk(*same, t_pair=[[0.5], [NAN]]))
+    assert before.collision_flag_mismatches == 2 and before.failure_class_mismatches == 1
+    assert before.as_summary()["failure_class_mismatches"] == 1
