@@ -86,6 +86,7 @@ def _importance_summary(result: MonteCarloResult) -> dict[str, Any] | None:
             "design_point_beta": d.beta, "design_point_clearance_m": d.clearance_m,
             "design_point_z": dict(zip(_entry_labels(result), map(float, d.z), strict=False)),
             "direction_fit_r2": d.fit_r2, "line_search_runs": d.runs,
+            "p_by_class": dict(imp.p_by_class),
             "method": "mean shift to the FORM design point (linear fit of the plain samples "
                       "for the direction, secant on the limit state for the distance); "
                       "normal-approximation 95 % interval"}

@@ -218,7 +218,8 @@ def _importance(problem: Problem, ev: SampleEvaluator, opts: MonteCarloOptions, 
     if cut or not done:
         return None  # interrupted: no estimate rather than one on fewer samples than asked
     res = _merge(done)
-    return importance_estimate(verdict_of(ev, res).fails, res["log_weight"], design)
+    v = verdict_of(ev, res)
+    return importance_estimate(v.fails, res["log_weight"], design, v.failure_class)
 
 
 def run_monte_carlo(problem: Problem, options: MonteCarloOptions | None = None,

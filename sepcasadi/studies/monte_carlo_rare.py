@@ -32,7 +32,7 @@ against a closed form.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.stats import norm
@@ -62,6 +62,9 @@ class ImportanceEstimate:
     p_collision_ci95: tuple[float, float]
     effective_n: float
     design: DesignPoint
+    #: per failure class of the one verdict, the weighted estimate ``mean(w [class])``
+    #: (they sum to ``p_collision``); empty when no classes were given
+    p_by_class: dict[str, float] = field(default_factory=dict)
 
 
 def design_point(z: np.ndarray, clearance: np.ndarray, requirement_m: float,
@@ -100,14 +103,22 @@ def design_point(z: np.ndarray, clearance: np.ndarray, requirement_m: float,
     return DesignPoint(s1 * u, float(s1), g1 + requirement_m, r2, runs)
 
 
-def importance_estimate(fails: np.ndarray, log_weight: np.ndarray,
-                        design: DesignPoint) -> ImportanceEstimate:
-    """``p = mean(w F)`` and its 95 % normal-approximation interval (module docstring)."""
+def importance_estimate(fails: np.ndarray, log_weight: np.ndarray, design: DesignPoint,
+                        failure_class: np.ndarray | None = None) -> ImportanceEstimate:
+    """``p = mean(w F)`` and its 95 % normal-approximation interval (module docstring).
+
+    ``failure_class``: each proposal sample's class (the one verdict,
+    :mod:`~sepcasadi.studies.monte_carlo_verdict`; ``none`` where it passes),
+    for the per-class estimates.
+    """
     n = int(fails.size)
     w = np.exp(log_weight)
     wf = w * fails
     p = float(wf.mean())
     half = float(norm.ppf(0.975) * wf.std(ddof=1) / np.sqrt(n)) if n > 1 else float("inf")
     ess = float(w.sum() ** 2 / (w @ w))
+    by_class = {} if failure_class is None else {
+        str(k): float((w * (failure_class == k)).mean())
+        for k in np.unique(failure_class[fails])}
     return ImportanceEstimate(n, int(np.count_nonzero(fails)), p,
-                              (max(0.0, p - half), p + half), ess, design)
+                              (max(0.0, p - half), p + half), ess, design, by_class)

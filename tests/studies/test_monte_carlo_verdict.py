@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from sepcasadi.model.model import VerdictRules
+from sepcasadi.studies.monte_carlo_rare import DesignPoint, importance_estimate
 from sepcasadi.studies.monte_carlo_stats import monte_carlo_stats
 from sepcasadi.studies.monte_carlo_verdict import FAILURE_CLASSES, judge
 
@@ -82,3 +83,12 @@ def test_failures_by_class_sum_to_the_failures(pair_contact):
         1 if pair_contact == "failure" else 2)
     lo, hi = st.failures_by_class["core"].ci95
     assert lo < st.failures_by_class["core"].p < hi
+
+
+def test_importance_estimate_splits_by_class():
+    """w = 1, 2, 3, 4 on classes none, core, requirement, core: p_core = (2 + 4) / 4."""
+    design = DesignPoint(np.zeros(1), 0.0, 0.0, 1.0, 0)
+    cls = np.array(["none", "core", "requirement", "core"], dtype=object)
+    est = importance_estimate(cls != "none", np.log([1.0, 2.0, 3.0, 4.0]), design, cls)
+    assert est.p_by_class == pytest.approx({"core": 1.5, "requirement": 0.75})
+    assert sum(est.p_by_class.values()) == pytest.approx(est.p_collision)
