@@ -188,7 +188,10 @@ def histogram_figure(result: MonteCarloResult) -> Figure:
     ax.set_title(f"{result.problem_name}: {result.stats.n} samples, "
                  f"{result.stats.collisions} failing"
                  + (f" ({failed} failed integrations, not shown)" if failed else "")
-                 + f"{_partial(result)}", fontsize=9)
+                 + f"{_partial(result)}\n{result.stats.pair_after_clear} with a pair contact "
+                 "after both are clear ("
+                 + ("failures" if result.rules.pair_contact == "failure" else "not failures")
+                 + ")", fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()
     return fig
