@@ -104,10 +104,11 @@ def test_samples_csv_and_the_partial_mark(paper_run, tmp_path, monkeypatch):
     rows = list(csv.DictReader((tmp_path / "samples.csv").open(encoding="utf-8")))
     assert len(rows) == 3
     for s in paper_run.strapons:
-        for key in ("min_clearance_m", "t_min_clearance_s", "parts", "t_first_contact_s",
-                    "collision"):
+        for key in ("min_clearance_m [m]", "t_min_clearance_s [s]", "parts [-]",
+                    "t_first_contact_s [s]", "collision [-]", "failure_class [-]"):
             assert f"{s}.{key}" in rows[0]
-    assert float(rows[0]["windward.min_clearance_m"]) == paper_run.clearance_by_strapon[0, 1]
+    assert (float(rows[0]["windward.min_clearance_m [m]"])
+            == paper_run.clearance_by_strapon[0, 1])
     json.dumps(summary)  # serialisable
     assert summary["partial"] is False and summary["accuracy_check"]["samples"] == 3
 
