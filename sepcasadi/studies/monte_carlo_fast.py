@@ -15,7 +15,13 @@ Backend ``rk4`` of the Monte Carlo study. Per chunk (no Python per sample):
 3. mapped calls of the rows at the cubic Hermite state between grid samples
    refine them (:mod:`sepcasadi.studies.monte_carlo_refine`): events by
    rounds of samples inside the bracket then the chord, minima by rounds of
-   samples over the two intervals around each, then around the best.
+   samples over the two intervals around each, then around the best;
+4. the first contact with the core, each pair's first contact (the pair's
+   clearance is held by the strap-on that comes first) and ``t_clear`` are
+   classified by the one verdict
+   (:func:`~sepcasadi.studies.monte_carlo_verdict.judge`, the functions of
+   :mod:`sepcasadi.runtime.verdict`): ``collision`` is a failure-class
+   contact, not any contact.
 
 The definition is :mod:`sepcasadi.runtime.hazard`'s. What differs is the
 integration (RK4 on a fixed grid, not CVODES at 1e-10) and the sampling of
