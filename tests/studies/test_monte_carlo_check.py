@@ -11,6 +11,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from sepcasadi.model.build import build_model
 from sepcasadi.problem.loader import load_problem
 from sepcasadi.studies import monte_carlo_check as mc
 from sepcasadi.studies.monte_carlo_eval import ChunkResult
@@ -19,23 +20,31 @@ from tests.conftest import PROBLEMS
 NAN = np.nan
 
 
-def _chunk(clearance, t_contact, failed) -> ChunkResult:
+def _chunk(clearance, t_contact, failed, t_pair=None) -> ChunkResult:
+    """Contacts with the core at ``t_contact`` (NaN: none), the pair's at ``t_pair``;
+    both strap-ons clear at 0.9 s."""
     c, tc = np.array(clearance, float), np.array(t_contact, float)
+    tp = np.full((len(c), 1), NAN) if t_pair is None else np.array(t_pair, float)
     return ChunkResult(index=np.arange(len(c)), values=np.zeros((len(c), 1)), clearance=c,
                        t_clearance=np.full(c.shape, 0.5), t_contact=tc,
                        collision=np.isfinite(tc), parts=(), failed=tuple(failed),
-                       log_weight=np.zeros(len(c)))
+                       log_weight=np.zeros(len(c)), t_core_contact=tc,
+                       t_pair_contact=tp, t_clear=np.full(c.shape, 0.9))
 
 
 @pytest.fixture()
 def check(monkeypatch):
-    ev = SimpleNamespace(problem=load_problem(PROBLEMS / "paper_4deg.yaml"))
-    # reference: sample 0 clear, 1 in contact at 1.30 s on strap-on 1, 2 failed
+    problem = load_problem(PROBLEMS / "paper_4deg.yaml")
+    ev = SimpleNamespace(problem=problem, model=build_model(problem), requirement_m=0.0)
+    # reference: sample 0 clear, 1 in contact with the core at 1.30 s on strap-on 1, 2 failed
     c = np.array([[0.1, 0.2], [0.1, -0.01], [NAN, NAN]])
     tc = np.array([[NAN, NAN], [NAN, 1.30], [NAN, NAN]])
-    monkeypatch.setattr(mc, "accurate_clearances", lambda _ev, values: (
-        c[:len(values)], np.full(c.shape, 0.5)[:len(values)], tc[:len(values)],
-        np.isfinite(tc)[:len(values)]))
+    ref = {"clearance": c, "t_clearance": np.full(c.shape, 0.5), "t_contact": tc,
+           "collision": np.isfinite(tc), "t_core_contact": tc,
+           "t_pair_contact": np.full((3, 1), NAN), "t_clear": np.full(c.shape, 0.9),
+           "failed": np.array([False, False, True])}
+    monkeypatch.setattr(mc, "accurate_clearances", lambda _ev, values: {
+        k: v[:len(values)] for k, v in ref.items()})
     return lambda chunk: mc.accuracy_check(ev, chunk, len(chunk.index))
 
 
@@ -62,3 +71,15 @@ def test_a_sample_failing_on_one_side_only_is_counted_and_fails_the_check(check)
     assert not a.within_tolerance
     s = a.as_summary()
     assert s["failed_mismatches"] == 2 and s["n_compared"] == 1 and s["samples"] == 3
+
+
+def test_a_pair_contact_on_one_side_only_is_a_class_mismatch(check):
+    """After both are clear (1.27 s > 0.9 s) it is no failure: no flag differs, but
+    the contact's class does; before (0.5 s) the sample's failure class differs too."""
+    same = ([[0.1, 0.2], [0.1, -0.01]], [[NAN, NAN], [NAN, 1.3]], [None, None])
+    after = check(_chunk(*same, t_pair=[[1.27], [NAN]]))
+    assert after.collision_flag_mismatches == 0 and after.failure_class_mismatches == 0
+    assert after.contact_class_mismatches == 1 and not after.within_tolerance
+    before = check(_chunk(*same, t_pair=[[0.5], [NAN]]))
+    assert before.collision_flag_mismatches == 2 and before.failure_class_mismatches == 1
+    assert before.as_summary()["failure_class_mismatches"] == 1
