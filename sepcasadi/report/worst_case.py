@@ -11,13 +11,15 @@ from typing import Any
 
 import numpy as np
 
+from sepcasadi import names
 from sepcasadi.report import figures
+from sepcasadi.report.console import clearance_lines, verdict
 from sepcasadi.report.tornado import panel_from_gradient, tornado
 from sepcasadi.report.writer import write_trajectory_csv
-from sepcasadi.runtime.metrics import clearance_summary
 from sepcasadi.solvers.box import UncertainBox
 from sepcasadi.solvers.continuation import ContinuationMargin
 from sepcasadi.solvers.multistart import SearchResult, StartResult
+from sepcasadi.studies.worst_case_contact import EarliestContact
 from sepcasadi.studies.worst_case_result import MarginEnd, Sensitivity, WorstCaseResult
 
 FILES = ("lateral_gap.png", "trace.png", "tornado.png", "trajectory.csv")
@@ -81,14 +83,53 @@ def margin_entries(margin: ContinuationMargin, ends: tuple[MarginEnd, ...],
             out[end.key]["verification_note"] = end.note
             continue
         traj, hm = end.trajectory, end.hazard
-        s = clearance_summary(traj)
         out[end.key].update({
             "verified_min_clearance_m": hm.min_clearance_m,
             "verified_grid_min_clearance_m": min(b.grid_min_clearance_m for b in hm.bodies),
-            "verified_collision": hm.min_clearance_m <= 0.0,
-            "max_abs_beta_deg": {n: b.get("max_abs_beta_deg") for n, b in s["bodies"].items()},
+            "verified_collision": hm.collision,
+            "verified_verdict": hm.verdict,
+            "verified_reason": hm.reason,
+            "max_abs_beta_deg": _max_abs_beta_deg(traj),
         })
     return out
+
+
+def _max_abs_beta_deg(traj: Any) -> dict[str, float]:
+    """Each strap-on's largest |beta| over the whole run [deg] (those with an aero output)."""
+    out = {}
+    for s in traj.model.strapon_names:
+        key = names.output(s, "beta")
+        if key in traj.model.output_table.names:
+            out[s] = float(np.degrees(np.max(np.abs(np.asarray(traj[key])))))
+    return out
+
+
+def earliest_contact_entries(e: EarliestContact, box: UncertainBox) -> dict[str, Any]:
+    """The second objective on the floor: the earliest first contact and its check."""
+    failing = [c for c in e.hazard.contacts if c.failure] if e.hazard is not None else []
+    first = min(failing, key=lambda c: c.t_s).as_summary() if failing else None
+    best = e.search.best
+    return {
+        "earliest_contact_s": e.t_s,
+        "search_t_s": e.search_t_s,
+        "verified": e.verified,
+        "tolerance_s": e.tolerance_s,
+        "note": e.note,
+        "strapon": e.strapon,
+        "contact": first,
+        "multipliers": dict(zip(box.names, np.asarray(e.theta).tolist(), strict=True)),
+        "at_points_s": dict(e.by_point),
+        "points_evaluated": e.n_points,
+        "definition": "earliest first contact with the core over the box: grid form (chord "
+                      "zero of the clearance's first sign change) minimised, verified as the "
+                      "hazard metric's t_first_failure_s of a tight-tolerance re-simulation "
+                      "(within tolerance_s, one output interval)",
+        "method": "every corner and sample point of the checks, the nominal, heuristic and "
+                  "worst points; IPOPT (active-entry multistart) from the earliest ones",
+        "solver": {"status": best.status, "iterations": best.iterations,
+                   "starts": [{"start": r.start.label, "t_s": r.value, "status": r.status,
+                               "success": r.success} for r in e.search.starts]},
+    }
 
 
 DEFINITIONS = {
@@ -108,10 +149,19 @@ def _metric_entries(r: WorstCaseResult) -> dict[str, Any]:
 
 
 def _head(r: WorstCaseResult) -> dict[str, Any]:
-    """The contract keys (collision, min_clearance_m, bodies) of the worst case."""
-    if "worst" in r.hazard:
-        return r.hazard["worst"].as_summary()
-    return clearance_summary(r.worst)
+    """The contract keys (collision, verdict, min_clearance_m, bodies, definitions): the
+    hazard metric of the verified worst point."""
+    return r.hazard["worst"].as_summary()
+
+
+def status_entries(r: WorstCaseResult) -> dict[str, Any]:
+    """``status`` (what the box minimum is), its reason and, on the floor or a colliding
+    nominal, the earliest first contact over the box."""
+    e = r.earliest_contact
+    return {"status": r.status, "status_reason": r.status_reason,
+            "earliest_contact_s": e.t_s if e is not None else None,
+            "earliest_contact": (earliest_contact_entries(e, r.box) if e is not None
+                                 else None)}
 
 
 def summary_entries(r: WorstCaseResult) -> dict[str, Any]:
@@ -122,6 +172,7 @@ def summary_entries(r: WorstCaseResult) -> dict[str, Any]:
                if r.corners.n else {})
     return {
         **_head(r),
+        **status_entries(r),
         "hazard": {k: h.as_summary() for k, h in r.hazard.items()},
         "aero_validity": {k: dict(v) for k, v in r.validity.items()},
         "worst_min_clearance_m": r.worst_value,
@@ -143,6 +194,7 @@ def summary_entries(r: WorstCaseResult) -> dict[str, Any]:
                           "worst_case": sensitivity_entries(r.sensitivity_worst, box)},
         "robustness_margin": (margin_entries(r.margin, r.margin_ends, box.names)
                               if r.margin else None),
+        "robustness_margin_note": r.margin_note,
         "integrator": {"search": r.search_settings.as_dict(),
                        "verification": r.verify_settings.as_dict()},
         "timings_s": dict(r.timings_s),
@@ -168,46 +220,67 @@ def write_worst_case(result: WorstCaseResult, folder: Path) -> dict[str, Any]:
     return {**summary_entries(result), "files": list(FILES)}
 
 
-def _margin_lines(margin: ContinuationMargin | None) -> list[str]:
+def _margin_lines(result: WorstCaseResult) -> list[str]:
+    margin = result.margin
     if margin is None:
+        if result.margin_note:
+            return [f"robustness margin: {result.margin_note}"]
         return ["robustness margin: not computed"]
     if margin.nominal_collides:
-        return ["robustness margin: none (the nominal case already collides: no widening "
+        return [f"robustness margin: {result.margin_note}" if result.margin_note else
+                "robustness margin: none (the nominal case already collides: no widening "
                 "of the aero box is collision-free)"]
     s = margin.margin
     line = (f"robustness margin: s = {s:.3f} (every aero multiplier in [{1 - s:.3f}, "
-            f"{1 + s:.3f}] stays collision-free)")
+            f"{1 + s:.3f}] keeps every strap-on off the core)")
+    lines = [line]
+    worst = result.hazard["worst"]
+    if worst.collision and worst.min_clearance_m > 0.0:
+        lines.append("  the margin is on the clearance to the core; the verdict at the worst "
+                     f"case is a collision all the same: {worst.reason}")
     if not margin.bounded:
-        return [line, f"  no failure found up to s_max = {margin.s_max:g}"]
+        return [*lines, f"  no failure found up to s_max = {margin.s_max:g}"]
     hit = margin.at_collision
     why = hit.reason if hit is not None else ""
-    return [line, f"  a collision first becomes possible by s = {margin.s_collision:.3f}: "
+    return [*lines, f"  a collision first becomes possible by s = {margin.s_collision:.3f}: "
             f"{why}" + (f" ({hit.lowest_varying_at})" if hit is not None and
                         hit.lowest_varying_at else "")]
 
 
 def _hazard_lines(result: WorstCaseResult) -> list[str]:
-    """The reported hazard metric (refined between samples) of each case, one line each."""
-    lines = []
-    for case, hz in result.hazard.items():
-        worst = min(hz.bodies, key=lambda b: b.min_clearance_m)
-        contact = ("no contact" if hz.t_first_contact_s is None
-                   else f"first contact at {hz.t_first_contact_s:.3f} s")
-        lines.append(f"  {case}: min clearance {worst.min_clearance_m:.4f} m ({worst.name}, "
-                     f"t = {worst.t_min_clearance_s:.3f} s, {worst.parts[0]} vs "
-                     f"{worst.parts[1]}); {contact}")
+    """The verdict of each case (hazard metric of its accurate run), one line each."""
+    return [f"  {case}: {verdict(hz.as_summary())}; {hz.reason}"
+            for case, hz in result.hazard.items()]
+
+
+def _status_lines(result: WorstCaseResult) -> list[str]:
+    lines = [f"status: {result.status}" + (f" ({result.status_reason})"
+                                           if result.status_reason else "")]
+    e = result.earliest_contact
+    if e is None:
+        return lines
+    if e.verified:
+        lines.append(f"earliest first contact over the box: {e.t_s:.4f} s ({e.strapon} hits "
+                     f"the core; the search's {e.search_t_s:.4f} s verified by re-simulation "
+                     f"within {e.tolerance_s:g} s; multipliers in summary.json)")
+    else:
+        lines.append(f"earliest first contact over the box: {e.note}")
     return lines
 
 
 def console_worst_case(result: WorstCaseResult) -> list[str]:
-    """The answer in a few lines: the worst case against nominal and heuristic, the margin."""
+    """The answer in a few lines: the verdict of the worst case (its partners named), the
+    status, the search against nominal and heuristic, the margin."""
+    head = _head(result)
     v, window = result.verified, getattr(result.metric, "window", None)
     where = (f"minimum clearance over {window[0]:g}-{window[1]:g} s" if window
              else "clearance when clear" if result.objective == "clearance_at_clear_m"
              else "minimum clearance from release until clear")
     heur = result.heuristic_value.value
-    lines = [
-        f"worst case: {v.value:.4f} m, {result.strapon_of(v)} clearance to the core at "
+    lines = [f"worst case {result.problem_name}: {verdict(head)}", *clearance_lines(head)]
+    lines += _status_lines(result)
+    lines += [
+        f"search: {v.value:.4f} m, {result.strapon_of(v)} clearance to the core at "
         f"t = {v.t:.3f} s (metric: {where}; verified at tight tolerance)",
         f"  nominal {result.nominal_value.value:.4f} m; {heuristic_label(result.fraction)} "
         f"{heur:.4f} m (the worst case is {1e3 * (heur - v.value):.3f} mm lower)",
@@ -218,6 +291,6 @@ def console_worst_case(result: WorstCaseResult) -> list[str]:
                (f"best of {result.samples.n} samples", result.samples)) if c.value is not None]
     if checks:
         lines.append("  checks at search tolerance: " + "; ".join(checks))
-    lines += _margin_lines(result.margin)
+    lines += _margin_lines(result)
     lines += [f"  warning: {w}" for w in result.warnings]
     return lines

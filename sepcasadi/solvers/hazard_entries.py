@@ -130,3 +130,35 @@ def _q(t: float, n_out: int, n_s: int, output: int | None = None,
     if end is not None:
         q[1 + n_out + end] = 1.0
     return q
+
+
+#: [s] past ``t_final``: the entry of a strap-on that never touches the core
+NO_CONTACT_AFTER_S = 1.0
+
+
+def contact_family(ev: Evaluator, strapons: Sequence[str] | None = None) -> EntryFamily:
+    """The first contact time with the core of each strap-on, as entries to minimise.
+
+    Entry ``j`` is strap-on ``j``'s ``t_contact`` of
+    :func:`~sepcasadi.runtime.hazard_grid.hazard_function`: the first zero of
+    the chord through the samples of its clearance to the core that bracket
+    its first sign change (differentiable in theta while that bracket holds),
+    or ``t_final + NO_CONTACT_AFTER_S`` if it never touches. The minimum over
+    the entries is the earliest first contact (grid form); minimising it
+    with the active-entry multistart finds the earliest contact over a box.
+    ``q_table`` is the identity (one selector per strap-on).
+    """
+    metric = GridHazardMetric.of(ev.model, strapons)
+    grid = ev.grid
+    theta = ca.MX.sym("theta", len(ev.indices))
+    haz = _hazard_outputs(metric, ev.history_function(metric.outputs)(theta), grid)
+    late = float(grid[-1]) + NO_CONTACT_AFTER_S
+    times = ca.vertcat(*[ca.if_else(h["contact"] > 0.5, h["t_contact"], late) for h in haz])
+    values = ca.Function("contact_entries", [theta], [times], ["theta"], ["c"])
+    q = ca.MX.sym("q", len(metric.strapons))
+    obj = ca.Function("contact_entry", [theta, q], [ca.dot(q, values(theta))], ["theta", "q"],
+                      ["y"])
+    return EntryFamily(objective=obj, values=values, q_table=np.eye(len(metric.strapons)),
+                       constant=structurally_constant(values),
+                       labels=tuple(f"{s}: first contact with the core"
+                                    for s in metric.strapons), outputs=metric.outputs)

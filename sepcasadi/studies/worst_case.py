@@ -38,6 +38,16 @@ robustness margin (:mod:`sepcasadi.studies.worst_case_margin`,
 first becomes possible, by continuation with warm starts; None when the
 nominal case collides already.
 
+Status (:data:`~sepcasadi.studies.worst_case_result.STATUSES`): when the
+nominal case's verdict is a collision the status is ``nominal_collides``,
+when the box minimum reaches the floor (the bodies' axes cross, ``-(R_core
++ R_strapon)``, -1 m on the paper's bodies) it is ``floor``: answers, not
+solver failures (IPOPT has nothing to resolve on the floor, whatever its
+return status). Then the study also finds the earliest first contact over
+the box, verified by re-simulation
+(:mod:`sepcasadi.studies.worst_case_contact`), and the margin is none with
+its reason.
+
 Speed: the search runs on compiled C when ``simulation.compiled`` is true,
 or "auto" (the default) and a C compiler is present
 (:mod:`sepcasadi.runtime.compiled`); on CasADi's VM otherwise. The
@@ -72,7 +82,13 @@ from sepcasadi.solvers.hazard_entries import hazard_family
 from sepcasadi.solvers.multistart import SearchResult, Start, multistart, screen_starts
 from sepcasadi.studies.heuristic import heuristic_multipliers
 from sepcasadi.studies.nominal import beta_limits
-from sepcasadi.studies.worst_case_checks import case_checks, heuristic_theta, overlap_floor
+from sepcasadi.studies.worst_case_checks import (
+    case_checks,
+    heuristic_theta,
+    overlap_floor,
+    study_status,
+)
+from sepcasadi.studies.worst_case_contact import EarliestContact, earliest_contact
 from sepcasadi.studies.worst_case_margin import margin_ends, margin_of
 from sepcasadi.studies.worst_case_result import (
     PointCheck,
@@ -358,9 +374,24 @@ def run_worst_case(problem: Problem, options: WorstCaseOptions | None = None,
     sens_w = _sensitivity(accurate, setup, search.best.theta)
     clock["verify_s"] = time.perf_counter() - tic
 
+    status, why = study_status(cases["nominal"][1], search, overlap_floor(ev), FLOOR_TOLERANCE)
     tic = time.perf_counter()
-    margin = (_margin(problem, setup, opts, theta_h, search, cases["nominal"][0], acc, progress)
-              if opts.margin and "aero" in box.kinds else None)
+    earliest = (_earliest(setup, opts, sens_nom.gradient, theta_h, search, acc[1])
+                if status in ("nominal_collides", "floor") else None)
+    clock["contact_search_s"] = time.perf_counter() - tic
+
+    tic = time.perf_counter()
+    margin, margin_note = None, ""
+    if opts.margin and "aero" in box.kinds:
+        core = GridHazardMetric.of(model).evaluate(cases["nominal"][0]).value
+        if status == "nominal_collides" and core > 0.0:
+            margin_note = (f"none: {why}; the margin's continuation is on the clearance to the "
+                           "core, positive at nominal, so it is not run")
+        else:
+            margin = _margin(problem, setup, opts, theta_h, search, cases["nominal"][0], acc,
+                             progress)
+            if margin.nominal_collides:
+                margin_note = f"none: {why}"
     ends = margin_ends(margin, ev, acc[1]) if margin else ()
     clock["margin_s"] = time.perf_counter() - tic
 
@@ -378,5 +409,22 @@ def run_worst_case(problem: Problem, options: WorstCaseOptions | None = None,
         verify_settings=IntegratorSettings.of(sim_acc), timings_s=MappingProxyType(clock),
         warnings=tuple(warnings), objective=opts.objective,
         hazard=MappingProxyType({k: h for k, (_, h) in cases.items()}),
-        validity=MappingProxyType(validity))
+        validity=MappingProxyType(validity), status=status, status_reason=why,
+        earliest_contact=earliest, margin_note=margin_note)
+
+
+def _earliest(setup: SearchSetup, opts: WorstCaseOptions, gradient: np.ndarray,
+              theta_h: np.ndarray, search: SearchResult,
+              simulator: Simulator) -> EarliestContact:
+    """The second objective on the floor: the earliest first contact over the box, from the
+    points the checks evaluated (the same corners and sample) and the three cases."""
+    box = setup.box
+    clouds = {}
+    if opts.corners:
+        clouds["corner"] = _corner_points(box, gradient)[0]
+    if opts.n_samples:
+        clouds["sample"] = box.latin_hypercube(opts.n_samples, opts.seed)
+    named = {"nominal": box.clip(box.nominal), "heuristic": theta_h, "worst": search.best.theta}
+    return earliest_contact(setup.evaluator, box, named, clouds, simulator, opts.threads,
+                            opts.ipopt)
 

@@ -106,3 +106,27 @@ def case_checks(cases: dict[str, tuple[Trajectory, HazardMetric]], ends: tuple,
                            else ""))
     return validity, warnings
 
+
+
+def study_status(nominal: HazardMetric, search: SearchResult, floor: float,
+                 floor_tolerance: float) -> tuple[str, str]:
+    """The worst case's status (``studies.worst_case_result.STATUSES``) and why.
+
+    ``nominal_collides``: the nominal case's verdict is a collision
+    (:func:`~sepcasadi.runtime.hazard.hazard_metric`); ``floor``: the box
+    minimum is within ``floor_tolerance`` of ``floor`` (the bodies' axes
+    cross); both are answers, not solver failures (IPOPT has nothing to
+    resolve there). Else ``converged`` or ``unconverged`` (the lowest value
+    came from a start whose IPOPT run did not converge).
+    """
+    if nominal.collision:
+        return "nominal_collides", (f"the nominal case collides already ({nominal.reason}): "
+                                    "no widening of the box is collision-free")
+    if search.best.value <= floor + floor_tolerance:
+        return "floor", (f"the box minimum {search.best.value:.4f} m is the floor {floor:.3f} m "
+                         "(the bodies' axes cross; no contact forces): nothing in the box is "
+                         "worse")
+    if search.n_at_best:
+        return "converged", ""
+    return "unconverged", ("the lowest value came from a start where IPOPT did not converge "
+                           "(a valid point of the box, not a certified local minimum)")

@@ -17,6 +17,11 @@ from sepcasadi.solvers.box import UncertainBox
 from sepcasadi.solvers.continuation import ContinuationMargin
 from sepcasadi.solvers.margin import MarginStep
 from sepcasadi.solvers.multistart import SearchResult
+from sepcasadi.studies.worst_case_contact import EarliestContact
+
+#: statuses of the study: the box minimum found by a converged NLP; found by a start that
+#: did not converge; the nominal case collides already; the box minimum is the floor
+STATUSES = ("converged", "unconverged", "nominal_collides", "floor")
 
 
 @dataclass(frozen=True)
@@ -86,7 +91,10 @@ class WorstCaseResult:
     samples, times and parts) of the ``nominal``, ``heuristic`` and ``worst``
     cases, :attr:`validity` the aero model's validity along them (and the
     margin's ends); trajectories are accurate re-simulations (the report
-    reads them, it never simulates).
+    reads them, it never simulates). :attr:`status` says what the box
+    minimum is (:data:`STATUSES`); on ``nominal_collides`` and ``floor``
+    :attr:`earliest_contact` holds the second objective, the earliest first
+    contact over the box (:mod:`sepcasadi.studies.worst_case_contact`).
     """
 
     problem_name: str
@@ -116,6 +124,10 @@ class WorstCaseResult:
     objective: str = "min_clearance_m"
     hazard: Mapping[str, HazardMetric] = field(default_factory=dict)
     validity: Mapping[str, dict] = field(default_factory=dict)
+    status: str = "converged"  # one of STATUSES
+    status_reason: str = ""
+    earliest_contact: EarliestContact | None = None  # on the floor or nominal collision
+    margin_note: str = ""  # why the margin is none or not computed
 
     @property
     def worst_value(self) -> float:

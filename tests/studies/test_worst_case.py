@@ -387,9 +387,16 @@ def test_study_on_a_small_box(short_problem, tmp_path):
     written = write_worst_case(res, tmp_path)
     assert written["files"] and all((tmp_path / f).stat().st_size > 0 for f in written["files"])
     lines = console_worst_case(res)
-    assert f"{verified:.4f} m, windward" in lines[0] and f"t = {res.verified.t:.3f} s" in lines[0]
-    assert f"{s['nominal_min_clearance_m']:.4f}" in lines[1]
-    assert f"{s['heuristic_min_clearance_m']:.4f}" in lines[1]
+    # the headline is the verified worst point's verdict, from its hazard metric
+    assert lines[0].endswith(f"{hz.verdict if hz.verdict != 'collision' else 'COLLISION'}, "
+                             f"min clearance {hz.min_clearance_m:.4f} m")
+    assert s["collision"] is hz.collision and s["verdict"] == hz.verdict
+    assert s["status"] == res.status == "converged" and s["earliest_contact_s"] is None
+    search = next(i for i, ln in enumerate(lines) if ln.startswith("search: "))
+    assert f"{verified:.4f} m, windward" in lines[search]
+    assert f"t = {res.verified.t:.3f} s" in lines[search]
+    assert f"{s['nominal_min_clearance_m']:.4f}" in lines[search + 1]
+    assert f"{s['heuristic_min_clearance_m']:.4f}" in lines[search + 1]
     assert any("robustness margin" in ln for ln in lines)
 
 
