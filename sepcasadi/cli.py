@@ -71,7 +71,7 @@ class Command:
 def _design_failed(entries: dict[str, Any]) -> str | None:
     if entries.get("feasible", True):
         return None
-    return (f"design infeasible: {entries.get('reason', '')}; best achievable margin "
+    return (f"design infeasible: {entries.get('design_reason', '')}; best achievable margin "
             f"{entries.get('best_margin_m')} m (the best design is written)")
 
 

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
+from sepcasadi.report.console import clearance_lines, verdict
 from sepcasadi.studies.critical_slope import CASES, CriticalSlopeResult, SlopeSweep
 
 LABEL = {"C_YM": "free-body yawing-moment slope dC_YMF/dbeta [1/rad]",
@@ -28,22 +29,24 @@ def _summary_of(sw: SlopeSweep) -> dict[str, Any]:
         "default_free_body_slope_per_rad": sw.default_slope,
         "two_column_fit_slope_per_rad": sw.two_column_slope,
         "sweep": {"slope_per_rad": sw.slopes.tolist(),
-                  **{f"min_clearance_m_{c}": [_none(v) for v in sw.metric[c]] for c in CASES}},
+                  **{f"min_clearance_m_{c}": [_none(v) for v in sw.metric[c]] for c in CASES},
+                  **{f"collision_{c}": list(sw.collision.get(c, ())) for c in CASES}},
         "notes": list(sw.notes),
     }
 
 
 def summary_entries(result: CriticalSlopeResult) -> dict[str, Any]:
     """The summary.json entries (besides the CLI's head keys)."""
+    hz = result.default_hazard
     out: dict[str, Any] = {
+        # the contract keys are the nominal case's (the default data as the file gives it),
+        # its hazard metric's one verdict
+        **hz["nominal"].as_summary(),
         "free_body_form": result.free_body_form,
         "metric": "hazard metric min_clearance_m: minimum strap-on-to-core clearance from "
-                  "the end of the spring stroke until clear, over all strap-ons [m]",
-        # the contract keys are the nominal case's (the default data as the file gives it)
-        "collision": result.default_metric["nominal"] < 0.0,
-        "min_clearance_m": result.default_metric["nominal"],
-        "by_case": {c: {"collision": result.default_metric[c] < 0.0,
-                        "min_clearance_m": result.default_metric[c]} for c in CASES},
+                  "the end of the spring stroke until clear, over all strap-ons [m]; a "
+                  "critical slope is where the hazard metric's verdict changes",
+        "by_case": {c: hz[c].as_summary() for c in CASES},
     }
     for coef, sw in result.sweeps.items():
         out[KEY[coef]] = _none(sw.critical["nominal"])
@@ -107,10 +110,11 @@ def write_critical_slope(result: CriticalSlopeResult, folder: Path) -> dict[str,
 
 
 def console_critical_slope(result: CriticalSlopeResult) -> list[str]:
-    """The answer in a few lines."""
-    lines = [f"free-body data: {result.free_body_form}; verdict "
-             + ", ".join(f"{c} {'COLLISION' if result.default_metric[c] < 0 else 'clear'} "
-                         f"({result.default_metric[c]:+.3f} m)" for c in CASES)]
+    """The answer in a few lines: each case's verdict (partners named), the slopes."""
+    lines = [f"free-body data: {result.free_body_form}"]
+    for c in CASES:
+        head = result.default_hazard[c].as_summary()
+        lines += [f"  {c}: {verdict(head)}", *clearance_lines(head, "    ")]
     for coef, sw in result.sweeps.items():
         crit = ", ".join(f"{c} {sw.critical[c]:+.2f}" if sw.critical[c] is not None
                          else f"{c} none in range" for c in CASES)

@@ -15,6 +15,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from sepcasadi import names
+from sepcasadi.report.console import verdict
 from sepcasadi.studies.design_result import Assessment, DesignResult
 
 FILES = ("design_clearance.png", "trade_curve.png", "trade_curve.csv")
@@ -35,8 +36,10 @@ def _assessment(a: Assessment, box_names: tuple[str, ...]) -> dict[str, Any]:
 def summary_entries(r: DesignResult) -> dict[str, Any]:
     """The summary.json entries of the study (head keys aside).
 
-    Top-level ``collision``, ``min_clearance_m`` and ``bodies`` are those of
-    the design at its worst case (the nominal is under ``nominal``).
+    Top-level ``collision``, ``verdict``, ``reason``, ``min_clearance_m``,
+    ``bodies`` and ``definitions`` are the hazard metric of the design at its
+    verified worst case (the nominal is under ``nominal``); why the design is
+    what it is (feasible or not) is ``design_reason``.
     """
     d = r.design
     paper = None
@@ -47,7 +50,7 @@ def summary_entries(r: DesignResult) -> dict[str, Any]:
     return {
         **d.worst_hazard.as_summary(),
         "feasible": r.feasible,
-        "reason": r.reason,
+        "design_reason": r.reason,
         "design": dict(r.assignment),
         "variables": {v: {"value": float(x), "low": float(lo), "high": float(hi)}
                       for v, x, lo, hi in zip(r.variables, r.x, r.lower, r.upper, strict=True)},
@@ -187,6 +190,9 @@ def console_design(result: DesignResult) -> list[str]:
     values = ", ".join(f"{v} = {x:.6g}" for v, x in zip(result.variables, result.x, strict=True))
     lines = [f"{head} ({result.objective}): {values}",
              f"  {result.reason}",
+             f"  worst case of the design: {verdict(d.worst_hazard.as_summary())}; "
+             f"{d.worst_hazard.reason}",
+             f"  nominal of the design: {verdict(d.nominal_hazard.as_summary())}",
              f"  required margin {result.required_margin_m:.4f} m; nominal "
              f"{d.nominal_hazard.min_clearance_m:.4f} m, worst case "
              f"{d.worst_hazard.min_clearance_m:.4f} m (verified at tight tolerance); "

@@ -25,7 +25,12 @@ so that its moment, and so dC_YMF/dbeta, stays the same; the cross-flow term
 The metric is the hazard metric's ``min_clearance_m``
 (:mod:`sepcasadi.runtime.hazard`): the minimum strap-on-to-core clearance
 from the end of the spring stroke until the strap-on is clear, over all
-strap-ons (:func:`clearance_metric`).
+strap-ons (:func:`clearance_metric`). The verdict of every run (collision
+or not) is the hazard metric's one verdict
+(:mod:`sepcasadi.runtime.verdict`), and a critical slope is where that
+verdict changes between collision-free and collision (the sweep's change
+nearest the default slope, bisected): with a failure-class contact between
+the strap-ons it need not be where ``min_clearance_m`` crosses zero.
 """
 
 from __future__ import annotations
@@ -41,7 +46,7 @@ from sepcasadi.model.aero.forms import two_column_slopes
 from sepcasadi.model.build import build_model
 from sepcasadi.model.model import Model
 from sepcasadi.problem.schema import Problem
-from sepcasadi.runtime.hazard import HazardEvaluator, hazard_metric
+from sepcasadi.runtime.hazard import HazardEvaluator, HazardMetric, hazard_metric
 from sepcasadi.runtime.progress import SILENT, Progress
 from sepcasadi.runtime.simulate import Trajectory, make_simulator
 
@@ -66,10 +71,12 @@ class SlopeSweep:
     coefficient: str
     slopes: np.ndarray  # [1/rad]
     metric: dict[str, np.ndarray]  # case -> min clearance after release [m] (nan: failed)
-    critical: dict[str, float | None]  # case -> slope where the metric crosses 0
+    critical: dict[str, float | None]  # case -> slope where the verdict turns to collision
     default_slope: dict[str, float]  # strap-on -> slope of the problem's own data
     two_column_slope: dict[str, float]  # strap-on -> the earlier two-column fit's slope
     notes: tuple[str, ...] = ()
+    collision: dict[str, tuple[bool | None, ...]] = field(default_factory=dict)  # case ->
+    # the verdict's collision at each slope (None: the run failed)
 
 
 @dataclass(frozen=True)
@@ -80,6 +87,8 @@ class CriticalSlopeResult:
     default_metric: dict[str, float]  # case -> metric of the problem as it stands
     default_runs: dict[str, Trajectory] = field(repr=False, default_factory=dict)
     free_body_form: str = ""
+    default_hazard: dict[str, HazardMetric] = field(repr=False, default_factory=dict)  # case
+    # -> the hazard metric and verdict of the problem as it stands
 
 
 def clearance_metric(traj: Trajectory, evaluator: HazardEvaluator | None = None) -> float:
@@ -167,40 +176,44 @@ class _Runner:
     def run(self, p: np.ndarray) -> Trajectory:
         return self.simulator(p)
 
-    def metric(self, coefficient: str, slope: float, case: str) -> float:
+    def hazard_at(self, coefficient: str, slope: float, case: str) -> HazardMetric | None:
+        """The hazard metric (and verdict) of one run; None if the run fails (noted)."""
         try:
             traj = self.run(self.params(coefficient, slope, case))
         except IntegrationError as exc:
             self.notes.append(f"{coefficient} slope {slope:.3f}/rad, {case}: {exc}")
-            return float("nan")
-        return clearance_metric(traj, self.hazard)
+            return None
+        return hazard_metric(traj, self.hazard)
+
+    def metric(self, coefficient: str, slope: float, case: str) -> float:
+        h = self.hazard_at(coefficient, slope, case)
+        return float("nan") if h is None else h.min_clearance_m
 
 
 def _bisect(runner: _Runner, coefficient: str, case: str, lo: float, hi: float,
-            m_lo: float) -> float | None:
-    """Slope in [lo, hi] where the metric crosses zero (None if a run fails)."""
+            hit_lo: bool) -> float | None:
+    """Slope in [lo, hi] where the verdict changes (None if a run fails)."""
     while hi - lo > runner.options.tolerance:
         mid = 0.5 * (lo + hi)
-        m = runner.metric(coefficient, mid, case)
-        if not np.isfinite(m):
+        h = runner.hazard_at(coefficient, mid, case)
+        if h is None:
             return None
-        if (m < 0.0) == (m_lo < 0.0):
-            lo, m_lo = mid, m
+        if h.collision == hit_lo:
+            lo = mid
         else:
             hi = mid
     return 0.5 * (lo + hi)
 
 
 def _crossing(runner: _Runner, coefficient: str, case: str, slopes: np.ndarray,
-              metric: np.ndarray, default: float) -> float | None:
-    """The sign change of the sweep nearest the default slope, bisected."""
+              hit: list[bool | None], default: float) -> float | None:
+    """The change of verdict along the sweep nearest the default slope, bisected."""
     pairs = [k for k in range(len(slopes) - 1)
-             if np.isfinite(metric[k]) and np.isfinite(metric[k + 1])
-             and (metric[k] < 0.0) != (metric[k + 1] < 0.0)]
+             if hit[k] is not None and hit[k + 1] is not None and hit[k] != hit[k + 1]]
     if not pairs:
         return None
     k = min(pairs, key=lambda j: abs(0.5 * (slopes[j] + slopes[j + 1]) - default))
-    return _bisect(runner, coefficient, case, slopes[k], slopes[k + 1], metric[k])
+    return _bisect(runner, coefficient, case, slopes[k], slopes[k + 1], bool(hit[k]))
 
 
 def _sweep(runner: _Runner, coefficient: str, span: tuple[float, float],
@@ -208,15 +221,17 @@ def _sweep(runner: _Runner, coefficient: str, span: tuple[float, float],
     slopes = np.linspace(span[0], span[1], runner.options.n_sweep)
     default = current_slopes(runner.model, runner.base, runner.problem)
     bar = progress.task(f"critical slope {coefficient}", 2 * len(slopes))
-    metric, critical = {}, {}
+    metric, critical, collision = {}, {}, {}
     for case in CASES:
-        values = []
+        runs = []
         for b in slopes:
-            values.append(runner.metric(coefficient, float(b), case))
+            runs.append(runner.hazard_at(coefficient, float(b), case))
             bar.update()
-        metric[case] = np.array(values)
+        metric[case] = np.array([np.nan if h is None else h.min_clearance_m for h in runs])
+        collision[case] = tuple(None if h is None else h.collision for h in runs)
         mean_default = float(np.mean([d[coefficient] for d in default.values()]))
-        critical[case] = _crossing(runner, coefficient, case, slopes, metric[case], mean_default)
+        critical[case] = _crossing(runner, coefficient, case, slopes, list(collision[case]),
+                                   mean_default)
     bar.close()
     problem = runner.problem
     two_column = {}
@@ -226,7 +241,8 @@ def _sweep(runner: _Runner, coefficient: str, span: tuple[float, float],
             two_column[s] = float(two_column_slopes(
                 aero, lambda inc, s=s: sideslip_at_incidence(problem, s, inc))[coefficient])
     return SlopeSweep(coefficient, slopes, metric, critical,
-                      {s: float(d[coefficient]) for s, d in default.items()}, two_column)
+                      {s: float(d[coefficient]) for s, d in default.items()}, two_column,
+                      collision=collision)
 
 
 def run_critical_slope(problem: Problem, options: CriticalSlopeOptions | None = None,
@@ -237,11 +253,12 @@ def run_critical_slope(problem: Problem, options: CriticalSlopeOptions | None = 
     options = options or CriticalSlopeOptions()
     model = build_model(problem)
     runner = _Runner(problem, model, options)
-    runs, default_metric = {}, {}
+    runs, default_metric, default_hazard = {}, {}, {}
     for case in CASES:
         traj = runner.run(runner.params(None, 0.0, case))
         runs[case] = traj
-        default_metric[case] = clearance_metric(traj, runner.hazard)
+        default_hazard[case] = hazard_metric(traj, runner.hazard)
+        default_metric[case] = default_hazard[case].min_clearance_m
     sweeps = {}
     for coefficient, span in (("C_YM", options.yawing_moment_range),
                               ("C_S", options.side_force_range)):
@@ -249,4 +266,5 @@ def run_critical_slope(problem: Problem, options: CriticalSlopeOptions | None = 
         sweep = _sweep(runner, coefficient, span, progress)
         sweeps[coefficient] = SlopeSweep(**{**sweep.__dict__, "notes": tuple(runner.notes)})
     forms = {problem.strapons[s].aero.free_body.form for s in model.strapon_names}
-    return CriticalSlopeResult(sweeps, default_metric, runs, "/".join(sorted(forms)))
+    return CriticalSlopeResult(sweeps, default_metric, runs, "/".join(sorted(forms)),
+                               default_hazard)
