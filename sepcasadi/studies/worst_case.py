@@ -397,6 +397,10 @@ def run_worst_case(problem: Problem, options: WorstCaseOptions | None = None,
 
     validity, warnings = case_checks(cases, ends, beta_limits(problem), search,
                                      overlap_floor(ev), FLOOR_TOLERANCE)
+    warnings += [f"the margin's collision-free end (s = {e.step.s:.4g}) collides by the "
+                 f"verdict of its re-simulation: {e.hazard.reason}"
+                 for e in ends if e.key == "at_margin" and e.hazard is not None
+                 and e.hazard.collision]
     return WorstCaseResult(
         problem_name=problem.name, fraction=problem.uncertainty.aero_fraction, box=box,
         metric=setup.metric, strapons=setup.strapons, nominal=cases["nominal"][0],
