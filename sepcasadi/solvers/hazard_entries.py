@@ -136,7 +136,8 @@ def _q(t: float, n_out: int, n_s: int, output: int | None = None,
 NO_CONTACT_AFTER_S = 1.0
 
 
-def contact_family(ev: Evaluator, strapons: Sequence[str] | None = None) -> EntryFamily:
+def contact_family(ev: Evaluator, strapons: Sequence[str] | None = None,
+                   t_max: float | None = None) -> EntryFamily:
     """The first contact time with the core of each strap-on, as entries to minimise.
 
     Entry ``j`` is strap-on ``j``'s ``t_contact`` of
@@ -146,13 +147,18 @@ def contact_family(ev: Evaluator, strapons: Sequence[str] | None = None) -> Entr
     or ``t_final + NO_CONTACT_AFTER_S`` if it never touches. The minimum over
     the entries is the earliest first contact (grid form); minimising it
     with the active-entry multistart finds the earliest contact over a box.
-    ``q_table`` is the identity (one selector per strap-on).
+    ``q_table`` is the identity (one selector per strap-on). ``t_max`` [s]:
+    integrate only the output times up to it (a contact after it counts as
+    none): a search for contacts earlier than ``t_max`` runs that much faster.
     """
     metric = GridHazardMetric.of(ev.model, strapons)
-    grid = ev.grid
+    cols = None if t_max is None else np.flatnonzero(ev.grid <= t_max)
+    grid = ev.grid if cols is None else ev.grid[cols]
+    if len(grid) < 2:
+        raise ValueError(f"t_max = {t_max} s leaves fewer than two output times")
     theta = ca.MX.sym("theta", len(ev.indices))
-    haz = _hazard_outputs(metric, ev.history_function(metric.outputs)(theta), grid)
-    late = float(grid[-1]) + NO_CONTACT_AFTER_S
+    haz = _hazard_outputs(metric, ev.history_function(metric.outputs, cols)(theta), grid)
+    late = float(ev.grid[-1]) + NO_CONTACT_AFTER_S
     times = ca.vertcat(*[ca.if_else(h["contact"] > 0.5, h["t_contact"], late) for h in haz])
     values = ca.Function("contact_entries", [theta], [times], ["theta"], ["c"])
     q = ca.MX.sym("q", len(metric.strapons))

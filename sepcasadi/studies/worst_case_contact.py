@@ -13,7 +13,9 @@ Method: ``T`` at every point the study's checks evaluated (the corners and
 the Latin-hypercube sample, regenerated from the same definitions) and at
 the nominal, heuristic and worst points, in batch; the ``N_STARTS`` earliest
 distinct points start the active-entry multistart (IPOPT,
-:func:`~sepcasadi.solvers.multistart.multistart`) on ``T``'s entries. The
+:func:`~sepcasadi.solvers.multistart.multistart`) on ``T``'s entries,
+integrated only to just after the latest start's contact (the search only
+goes earlier). The
 earliest found is re-simulated at tight tolerance and
 :func:`~sepcasadi.runtime.hazard.hazard_metric`'s ``t_first_failure_s``
 there must agree with the search within ``tolerance_s`` (one output
@@ -107,8 +109,13 @@ def earliest_contact(ev, box: UncertainBox, named: dict[str, np.ndarray],
     t = _earliest(family, points, threads)
     late = float(ev.grid[-1])
     by_point = {k: (float(t[i]) if t[i] <= late else None) for i, k in enumerate(named)}
+    starts = _starts(points, t, names_, box)
+    if starts and t[names_.index(starts[-1].label)] <= late:
+        # the search only goes earlier: integrate to just after the latest start's contact
+        t_cut = float(t[names_.index(starts[-1].label)]) + 2.0 * float(np.max(np.diff(ev.grid)))
+        family = contact_family(ev, t_max=min(t_cut, late))
     nlp = build_worst_case_nlp(family.objective, box, family.q_table[0], ipopt_options=ipopt)
-    search = multistart(nlp, family, box, _starts(points, t, names_, box), tolerance=1e-6)
+    search = multistart(nlp, family, box, starts, tolerance=1e-6)
     best = search.best
     strapon = family.labels[best.entry].split(":")[0]
     tol = float(np.max(np.diff(ev.grid)))
