@@ -11,6 +11,7 @@ against an independent re-simulation at its multipliers.
 from __future__ import annotations
 
 import json
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -26,6 +27,7 @@ from sepcasadi.studies.critical_slope import CriticalSlopeOptions, run_critical_
 from sepcasadi.studies.nominal import run_nominal
 from sepcasadi.studies.paper import ADVERSE, NOMINAL, run_paper_study
 from sepcasadi.studies.worst_case import WorstCaseOptions, run_worst_case
+from sepcasadi.studies.worst_case_checks import study_status
 from tests.conftest import PROBLEMS
 
 PAPER_1P2 = PROBLEMS / "paper_1p2deg.yaml"
@@ -170,3 +172,19 @@ def test_earliest_contact_over_the_box_is_verified(colliding):
     assert t < r.hazard["nominal"].t_first_failure_s - 0.05  # the box makes it earlier
     assert any("earliest first contact over the box" in ln and f"{t:.4f} s" in ln
                for ln in console_worst_case(r))
+
+
+def test_status_floor_and_nominal_collides_are_answers_not_solver_failures():
+    """The status from the nominal's verdict and the box minimum against the floor; an
+    IPOPT status that is not a success does not make it a failure."""
+    def search(value, converged):
+        best = SimpleNamespace(value=value, status="Maximum_Iterations_Exceeded")
+        return SimpleNamespace(best=best, n_at_best=int(converged))
+
+    clear = SimpleNamespace(collision=False, reason="")
+    hit = SimpleNamespace(collision=True, reason="windward hits the core at 0.830 s")
+    assert study_status(clear, search(-0.9995, False), -1.0, 1e-3)[0] == "floor"
+    assert study_status(clear, search(-0.99, False), -1.0, 1e-3)[0] == "unconverged"
+    assert study_status(clear, search(0.18, True), -1.0, 1e-3) == ("converged", "")
+    status, why = study_status(hit, search(-1.0, False), -1.0, 1e-3)
+    assert status == "nominal_collides" and "0.830 s" in why
