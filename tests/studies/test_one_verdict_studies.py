@@ -107,17 +107,22 @@ def test_heuristic_verdicts_are_simulates(path):
     _same_verdict(study.hazard[ADVERSE], _simulate(path, _multiplier_overrides(study.adverse)))
 
 
-@pytest.mark.parametrize("path", [PAPER_1P2, NOMINAL_COLLIDES], ids=lambda p: p.stem)
-def test_critical_slope_verdicts_are_simulates(path):
-    res = run_critical_slope(load_problem(path),
+@pytest.mark.parametrize(("path", "rule"), [(PAPER_1P2, []), (PAPER_1P2, FAILURE),
+                                           (NOMINAL_COLLIDES, [])],
+                         ids=["paper_1p2deg", "paper_1p2deg-pair-failure", "nominal-collides"])
+def test_critical_slope_verdicts_are_simulates(path, rule):
+    res = run_critical_slope(load_problem(path, rule),
                              CriticalSlopeOptions(n_sweep=2, tolerance=100.0))
     for case in ("nominal", "adverse"):
         sets = [] if case == "nominal" else _multiplier_overrides(res.default_runs[case])
-        want = _simulate(path, sets)
+        want = _simulate(path, rule + sets)
         _same_verdict(res.default_hazard[case], want)
         assert res.default_metric[case] == pytest.approx(want.min_clearance_m, abs=1e-9)
+    if rule:  # the pair contact after clear fails here, though the core clearance is positive
+        assert res.default_hazard["adverse"].collision
+        assert res.default_hazard["adverse"].min_clearance_m > 0.1
     s = critical_summary(res)
-    nominal = _simulate(path, [])
+    nominal = _simulate(path, rule)
     assert s["collision"] is nominal.collision and s["verdict"] == nominal.verdict
     assert s["min_clearance_m"] == pytest.approx(nominal.min_clearance_m, abs=1e-9)
     assert s["by_case"]["adverse"]["collision"] is res.default_hazard["adverse"].collision
