@@ -129,4 +129,7 @@ def test_worst_case_on_three_renamed_strapons(capsys, tmp_path):
     assert code == 0, err
     s = summary(out)
     assert set(s["bodies"]) == {"w1", "l2", "t3"}
-    assert lines[0].startswith("worst case: ") and lines[-1] == f"-> {out}/summary.json"
+    assert lines[0].startswith("worst case three_strapons: ")
+    assert lines[-1] == f"-> {out}/summary.json"
+    # one verdict line per strap-on, each named
+    assert all(any(ln.strip().startswith(f"{n}: ") for ln in lines) for n in ("w1", "l2", "t3"))
