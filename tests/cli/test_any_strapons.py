@@ -79,7 +79,9 @@ def test_heuristic_console_names_the_fraction_and_strapons(capsys, renamed, tmp_
     text = "\n".join(out)
     assert "40 % adverse" in text and "25 %" not in text
     for name in ("alpha", "bravo_2"):
-        assert sum(line.strip().startswith(f"{name}: min clearance") for line in out) == 2
+        # one verdict line per case names the strap-on and its minimum (report.console)
+        assert sum(line.strip().startswith(f"{name}: ") and "(min " in line
+                   for line in out) == 2
 
 
 def test_heuristic_on_three_strapons(capsys, tmp_path):
@@ -108,7 +110,7 @@ def test_simulate_on_renamed_strapons(capsys, renamed, tmp_path):
                          *SHORT)
     assert code == 0, err
     assert set(summary(tmp_path / "s")["bodies"]) == {"alpha", "bravo_2"}
-    assert any(line.strip().startswith("alpha: min clearance") and "at t =" in line
+    assert any(line.strip().startswith("alpha: ") and "(min " in line and " s" in line
                for line in out)
 
 
