@@ -79,6 +79,7 @@ def test_heuristic_console_names_the_fraction_and_strapons(capsys, renamed, tmp_
     text = "\n".join(out)
     assert "40 % adverse" in text and "25 %" not in text
     for name in ("alpha", "bravo_2"):
+        # one verdict line per case names the strap-on and its minimum (report.console)
         assert sum(line.strip().startswith(f"{name}: ") and "(min " in line
                    for line in out) == 2
 
@@ -130,4 +131,7 @@ def test_worst_case_on_three_renamed_strapons(capsys, tmp_path):
     assert code == 0, err
     s = summary(out)
     assert set(s["bodies"]) == {"w1", "l2", "t3"}
-    assert lines[0].startswith("worst case: ") and lines[-1] == f"-> {out}/summary.json"
+    assert lines[0].startswith("worst case three_strapons: ")
+    assert lines[-1] == f"-> {out}/summary.json"
+    # one verdict line per strap-on, each named
+    assert all(any(ln.strip().startswith(f"{n}: ") for ln in lines) for n in ("w1", "l2", "t3"))
