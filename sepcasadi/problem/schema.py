@@ -215,7 +215,13 @@ class Simulation(Strict):
 
     t_final: Positive = Field(description="[s]")
     n_output: Annotated[int, Field(ge=2, le=MAX_N_OUTPUT)] = 201
-    integrator: Literal["cvodes", "idas", "rk", "collocation"] = "cvodes"
+    integrator: Literal["cvodes", "idas", "rk", "collocation", "dopri5"] = Field(
+        "cvodes", description="cvodes, idas, rk, collocation (CasADi's plugins) or dopri5: "
+        "simulate integrates with Dormand-Prince 5(4) in compiled C (scipy's RK45 step for "
+        "step, about 3x faster than CVODES at the same accuracy); whatever needs derivatives "
+        "(the evaluator, gradients, searches) runs CVODES Adams at the same tolerances, as "
+        "does simulate without compiled code"
+    )
     method: Literal["adams", "bdf"] = Field(
         "adams", description="CVODES multistep method: adams (functional iteration; the "
         "model is not stiff, fastest measured) or bdf (Newton)"

@@ -21,6 +21,8 @@ from dataclasses import dataclass, replace
 from sepcasadi.problem.schema import Simulation
 from sepcasadi.runtime.compiler import find_compiler
 
+#: ``simulation.integrator`` of the compiled Dormand-Prince 5(4) (``simulate`` only)
+DOPRI5 = "dopri5"
 #: fixed-step integrators ("rk") take steps of at most this length [s]
 RK_STEP = 1e-4
 
@@ -60,8 +62,13 @@ class IntegratorSettings:
 
         ``method: adams`` runs with functional iteration (no Jacobian; 2x
         faster than BDF/Newton here at the same accuracy, ``benchmarks/``);
-        ``bdf`` with Newton iteration.
+        ``bdf`` with Newton iteration. ``integrator: dopri5`` gives CVODES
+        Adams at the same tolerances: only ``simulate`` runs the C
+        Dormand-Prince (:mod:`sepcasadi.runtime.dopri5`), through
+        :func:`~sepcasadi.runtime.simulate.make_integrator`.
         """
+        if sim.integrator == DOPRI5:  # the C integrator has no derivatives: CVODES Adams
+            return cls("cvodes", sim.rtol, sim.atol, "adams", "functional")
         iteration = "functional" if sim.method == "adams" else "newton"
         return cls(sim.integrator, sim.rtol, sim.atol, sim.method, iteration)
 

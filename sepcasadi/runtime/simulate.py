@@ -13,7 +13,8 @@ from sepcasadi.errors import CompileError, IntegrationError
 from sepcasadi.model.model import Model
 from sepcasadi.problem.schema import Simulation
 from sepcasadi.runtime.compiled import compiled_dae, compiled_output_map, dae_function
-from sepcasadi.runtime.settings import IntegratorSettings, use_compiled
+from sepcasadi.runtime.dopri5 import compiled_dopri5
+from sepcasadi.runtime.settings import DOPRI5, IntegratorSettings, use_compiled
 
 
 @dataclass(frozen=True)
@@ -72,8 +73,20 @@ def make_integrator(model: Model, sim: Simulation, grid: np.ndarray | None = Non
     time for the paper model); states and first-order sensitivities are the
     same as without. Raises IntegrationError if ``compiled: true`` and there
     is no compiler, or compiling fails ("auto" falls back to the VM).
+
+    ``integrator: dopri5`` (and no ``settings`` or ``extra`` given): the
+    Dormand-Prince 5(4) of :mod:`sepcasadi.runtime.dopri5` in compiled C,
+    values only (no sensitivities); on the VM ("auto" without a compiler,
+    or ``compiled: false``) CVODES Adams at the same tolerances.
     """
     grid = output_grid(sim) if grid is None else grid
+    if settings is None and sim.integrator == DOPRI5 and not extra and use_compiled(sim.compiled):
+        try:
+            return compiled_dopri5(model, grid, sim.rtol, sim.atol,
+                                   IntegratorSettings().max_num_steps)
+        except CompileError as exc:
+            if sim.compiled is True:
+                raise IntegrationError(f"simulation.compiled: {exc}") from None
     settings = IntegratorSettings.of(sim) if settings is None else settings
     if use_compiled(sim.compiled):
         try:
