@@ -38,7 +38,9 @@ option (CasADi generates and compiles its ``daeF`` / ``jacF``); and CVODES on
 an external library (C of the integrator's DAE ``oracle()`` and its Jacobian,
 ``gcc -O3 -shared -fPIC``, loaded with ``casadi.external``); and, where the
 package has it, ``simulation.compiled: true`` (the package's own generated and
-cached right-hand side with all first derivatives). Then one ``simulate``
+cached right-hand side with all first derivatives), and
+``simulation.integrator: dopri5`` (the package's Dormand-Prince 5(4) in
+generated C, scipy's RK45 step for step, with its own tolerance scan). Then one ``simulate``
 end to end (trajectory and clearance histories on the grid) against the
 scipy methods followed by numpy clearances: ``simulate_end_to_end.py``.
 """
@@ -66,7 +68,7 @@ sys.path.insert(0, str(HERE))
 
 from bench_support import build_external, find_tolerance, machine, time_methods  # noqa: E402,I001
 from numpy_model import N_STATE, NumpyModel  # noqa: E402
-from simulate_end_to_end import time_end_to_end  # noqa: E402
+from simulate_end_to_end import DOPRI5, time_end_to_end  # noqa: E402
 
 from sepcasadi import names  # noqa: E402
 from sepcasadi.problem.loader import load_problem  # noqa: E402
@@ -231,6 +233,24 @@ def cvodes_vm(s: Setup, variant: str, extra: dict | None = None, compiled: bool 
     return make
 
 
+def dopri5_c(s: Setup):
+    """Factory: ``simulation.integrator: dopri5`` (Dormand-Prince 5(4) in compiled C)."""
+    def make(tol: float):
+        sim = s.sim.model_copy(update={"rtol": tol, "atol": tol, "integrator": "dopri5",
+                                       "compiled": True})
+        F = make_integrator(s.model, sim, s.grid)
+        x0_dm, last = ca.DM(s.x0), {}
+
+        def run() -> np.ndarray:
+            out = F(x0=x0_dm, p=s.p_dm)
+            last.update(rhs_evaluations=int(out["counts"][0]), steps=int(out["counts"][1]),
+                        jacobian_evaluations=0)
+            return np.vstack([s.x0, np.array(out["xf"]).T])
+
+        return run, lambda: dict(last)
+    return make
+
+
 def cvodes_external(s: Setup, ext: ca.Function, variant: str):
     """Factory: CVODES on the external (compiled) DAE."""
     def make(tol: float):
@@ -290,6 +310,7 @@ def main(argv: list[str] | None = None) -> int:
             methods.append(Method(f"CVODES {v}, simulation.compiled",
                                   cvodes_vm(s, v, compiled=True),
                                   tol_from=f"CVODES {v}, CasADi VM"))
+        methods.append(Method(DOPRI5, dopri5_c(s)))
     except Exception as exc:  # the package path is optional here
         print(f"  simulation.compiled skipped: {exc}")
 

@@ -12,8 +12,10 @@ output grid AND the clearance histories on it.
 - Ours: :func:`sepcasadi.runtime.simulate.make_simulator` called on ``p``
   (what a loop over parameters pays; the build, compile and cache lookup are
   one-off costs, reported apart), CVODES Adams/functional at its row's
-  tolerance, compiled C and CasADi's VM. It computes all 65 outputs, not
-  only the clearances (more work than the baseline).
+  tolerance, compiled C and CasADi's VM; and with ``simulation.integrator:
+  dopri5`` (Dormand-Prince 5(4) in generated C, at its own row's
+  tolerance). It computes all 65 outputs, not only the clearances (more
+  work than the baseline).
 
 Per phase (median, microseconds): ours x0(p), integration, outputs, and the
 copies into the returned Trajectory; the baseline's integration and
@@ -35,6 +37,7 @@ from sepcasadi.runtime.simulate import Simulator, make_simulator
 BASELINES = ("scipy RK45, numpy rhs", "scipy DOP853, numpy rhs")
 OURS = "CVODES Adams/functional, simulation.compiled"
 OURS_VM = "CVODES Adams/functional, CasADi VM"
+DOPRI5 = "Dormand-Prince 5(4) in C, simulation.integrator dopri5"
 
 
 def _check_baseline_clearances(s, clear: ClearancesNp, X: np.ndarray) -> float:
@@ -51,9 +54,9 @@ def _check_baseline_clearances(s, clear: ClearancesNp, X: np.ndarray) -> float:
     return worst
 
 
-def _simulator(s, tol: float, compiled: bool) -> Simulator:
+def _simulator(s, tol: float, compiled: bool, integrator: str = "cvodes") -> Simulator:
     sim = s.sim.model_copy(update={"rtol": tol, "atol": tol, "method": "adams",
-                                   "compiled": compiled})
+                                   "compiled": compiled, "integrator": integrator})
     return make_simulator(s.model, sim)
 
 
@@ -89,9 +92,11 @@ def time_end_to_end(s, by_name: dict, rounds: int) -> dict:
         runs[f"{name.split(',')[0]} + numpy clearances (tol {by_name[name].tol:.2e})"] = (
             lambda r=run: clear(r()))
     sims = {}
-    for label, source, compiled in (("compiled", OURS, True), ("VM", OURS_VM, False)):
+    for label, source, compiled, integrator in (
+            ("dopri5", DOPRI5, True, "dopri5"), ("compiled", OURS, True, "cvodes"),
+            ("VM", OURS_VM, False, "cvodes")):
         if source in by_name:
-            sims[label] = _simulator(s, by_name[source].tol, compiled)
+            sims[label] = _simulator(s, by_name[source].tol, compiled, integrator)
             sims[label](s.p)
             runs[f"simulate end to end, {label} (tol {by_name[source].tol:.2e})"] = (
                 lambda f=sims[label]: f(s.p))

@@ -70,6 +70,9 @@ static int rk_rhs(casadi_real t, const casadi_real* x, const casadi_real* p, cas
   return RHS_NAME(arg, res, iw, w, 0);
 }
 
+/* one right-hand side, counted; nonzero return on failure */
+#define RK_F(T, X, F) (++n_rhs, rk_rhs(T, X, p, F, ra, rr, iw, rw))
+
 static casadi_real rk_rms(const casadi_real* v) {
   casadi_real s = 0;
   casadi_int i;
@@ -77,17 +80,18 @@ static casadi_real rk_rms(const casadi_real* v) {
   return sqrt(s) / sqrt((casadi_real) RK_NX);
 }
 
-/* (x0[nx], p[np], tout[nout], opt[4] = (t0, rtol, atol, max_num_steps)) -> xf[nx, nout] */
+/* (x0[nx], p[np], tout[nout], opt[4] = (t0, rtol, atol, max_num_steps))
+   -> (xf[nx, nout], counts[2] = (right-hand sides, attempted steps)) */
 CASADI_SYMBOL_EXPORT int DOPRI5_NAME(const casadi_real** arg, casadi_real** res,
                                      casadi_int* iw, casadi_real* w, int mem) {
   const casadi_real *x0 = arg[0], *p = arg[1], *tout = arg[2], *opt = arg[3];
-  casadi_real *xf = res[0];
+  casadi_real *xf = res[0], *count = res[1];
   const casadi_real** ra = arg + 4;
-  casadi_real** rr = res + 1;
+  casadi_real** rr = res + 2;
   casadi_real *K = w, *y = K + 7 * RK_NX, *yn = y + RK_NX, *tmp = yn + RK_NX;
   casadi_real *pz = tmp + RK_NX, *rw = pz + RK_NP;
   casadi_real t, t_bound, rtol, atol, h, h_abs, tn, d0, d1, d2, h0, h1, en, factor;
-  casadi_int i, j, s, k = 0, n_steps = 0, max_steps;
+  casadi_int i, j, s, k = 0, n_steps = 0, n_rhs = 0, max_steps;
   int accepted, rejected;
   (void) mem;
   if (!tout || !opt) return 3;
@@ -96,7 +100,7 @@ CASADI_SYMBOL_EXPORT int DOPRI5_NAME(const casadi_real** arg, casadi_real** res,
   for (i = 0; i < RK_NP; ++i) pz[i] = 0;
   if (!p) p = pz;
   for (i = 0; i < RK_NX; ++i) y[i] = x0 ? x0[i] : 0;
-  if (rk_rhs(t, y, p, K, ra, rr, iw, rw)) return 3;
+  if (RK_F(t, y, K)) return 3;
   /* scipy select_initial_step, error estimator order 4 */
   for (i = 0; i < RK_NX; ++i) {
     casadi_real sc = atol + fabs(y[i]) * rtol;
@@ -106,7 +110,7 @@ CASADI_SYMBOL_EXPORT int DOPRI5_NAME(const casadi_real** arg, casadi_real** res,
   h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
   if (h0 > t_bound - t) h0 = t_bound - t;
   for (i = 0; i < RK_NX; ++i) tmp[i] = y[i] + h0 * K[i];
-  if (rk_rhs(t + h0, tmp, p, yn, ra, rr, iw, rw)) return 3;
+  if (RK_F(t + h0, tmp, yn)) return 3;
   for (i = 0; i < RK_NX; ++i) tmp[i] = (yn[i] - K[i]) / (atol + fabs(y[i]) * rtol);
   d2 = rk_rms(tmp) / h0;
   h1 = (d1 <= 1e-15 && d2 <= 1e-15) ? fmax(1e-6, h0 * 1e-3)
@@ -134,14 +138,14 @@ CASADI_SYMBOL_EXPORT int DOPRI5_NAME(const casadi_real** arg, casadi_real** res,
           for (j = 0; j < s; ++j) dy += K[j * RK_NX + i] * rk_a[s][j];
           tmp[i] = y[i] + dy * h;
         }
-        if (rk_rhs(t + rk_c[s] * h, tmp, p, K + s * RK_NX, ra, rr, iw, rw)) return 3;
+        if (RK_F(t + rk_c[s] * h, tmp, K + s * RK_NX)) return 3;
       }
       for (i = 0; i < RK_NX; ++i) {
         casadi_real dy = 0;
         for (j = 0; j < 6; ++j) dy += K[j * RK_NX + i] * rk_b[j];
         yn[i] = y[i] + h * dy;
       }
-      if (rk_rhs(t + h, yn, p, K + 6 * RK_NX, ra, rr, iw, rw)) return 3;
+      if (RK_F(t + h, yn, K + 6 * RK_NX)) return 3;
       for (i = 0; i < RK_NX; ++i) {
         casadi_real e = 0, sc = atol + fmax(fabs(y[i]), fabs(yn[i])) * rtol;
         for (j = 0; j < 7; ++j) e += K[j * RK_NX + i] * rk_e[j];
@@ -176,6 +180,7 @@ CASADI_SYMBOL_EXPORT int DOPRI5_NAME(const casadi_real** arg, casadi_real** res,
     for (i = 0; i < RK_NX; ++i) { y[i] = yn[i]; K[i] = K[6 * RK_NX + i]; }
     t = tn;
   }
+  if (count) { count[0] = (casadi_real) n_rhs; count[1] = (casadi_real) n_steps; }
   for (i = 0; i < RK_NX * RK_NOUT; ++i) if (xf && xf[i] != xf[i]) return 1;
   return 0;
 }
@@ -185,9 +190,10 @@ static const casadi_int rk_s_p[3] = {RK_NP, 1, 1};
 static const casadi_int rk_s_t[3] = {RK_NOUT, 1, 1};
 static const casadi_int rk_s_opt[3] = {4, 1, 1};
 static const casadi_int rk_s_xf[3] = {RK_NX, RK_NOUT, 1};
+static const casadi_int rk_s_count[3] = {2, 1, 1};
 
 CASADI_SYMBOL_EXPORT casadi_int DOPRI5_NAME_n_in(void) { return 4; }
-CASADI_SYMBOL_EXPORT casadi_int DOPRI5_NAME_n_out(void) { return 1; }
+CASADI_SYMBOL_EXPORT casadi_int DOPRI5_NAME_n_out(void) { return 2; }
 CASADI_SYMBOL_EXPORT const char* DOPRI5_NAME_name_in(casadi_int i) {
   switch (i) {
     case 0: return "x0"; case 1: return "p"; case 2: return "tout"; case 3: return "opt";
@@ -195,7 +201,7 @@ CASADI_SYMBOL_EXPORT const char* DOPRI5_NAME_name_in(casadi_int i) {
   }
 }
 CASADI_SYMBOL_EXPORT const char* DOPRI5_NAME_name_out(casadi_int i) {
-  return i == 0 ? "xf" : 0;
+  return i == 0 ? "xf" : i == 1 ? "counts" : 0;
 }
 CASADI_SYMBOL_EXPORT const casadi_int* DOPRI5_NAME_sparsity_in(casadi_int i) {
   switch (i) {
@@ -204,14 +210,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* DOPRI5_NAME_sparsity_in(casadi_int i) {
   }
 }
 CASADI_SYMBOL_EXPORT const casadi_int* DOPRI5_NAME_sparsity_out(casadi_int i) {
-  return i == 0 ? rk_s_xf : 0;
+  return i == 0 ? rk_s_xf : i == 1 ? rk_s_count : 0;
 }
 CASADI_SYMBOL_EXPORT int DOPRI5_NAME_work(casadi_int *sz_arg, casadi_int* sz_res,
                                           casadi_int *sz_iw, casadi_int *sz_w) {
   casadi_int rk_rhs_sz_arg = 0, rk_rhs_sz_res = 0, rk_rhs_sz_iw = 0, rk_rhs_sz_w = 0;
   RHS_NAME_work(&rk_rhs_sz_arg, &rk_rhs_sz_res, &rk_rhs_sz_iw, &rk_rhs_sz_w);
   if (sz_arg) *sz_arg = 4 + (rk_rhs_sz_arg > 3 ? rk_rhs_sz_arg : 3);
-  if (sz_res) *sz_res = 1 + (rk_rhs_sz_res > 1 ? rk_rhs_sz_res : 1);
+  if (sz_res) *sz_res = 2 + (rk_rhs_sz_res > 1 ? rk_rhs_sz_res : 1);
   if (sz_iw) *sz_iw = rk_rhs_sz_iw;
   if (sz_w) *sz_w = 10 * RK_NX + RK_NP + rk_rhs_sz_w;
   return 0;
@@ -242,7 +248,10 @@ def dopri5_source(model: Model, n_out: int) -> str:
 
 def compiled_dopri5(model: Model, grid: np.ndarray, rtol: float, atol: float,
                     max_num_steps: int) -> ca.Function:
-    """The integrator ``(x0, p) -> xf`` on ``grid[1:]`` from ``grid[0]``, compiled C.
+    """The integrator ``(x0, p) -> (xf, counts)`` on ``grid[1:]`` from ``grid[0]``, compiled C.
+
+    ``counts``: right-hand sides evaluated and steps attempted (rejected
+    ones included); ``xf`` (nx, n - 1) as CasADi's integrators.
 
     The library is compiled once per model structure and number of output
     times (cached); the grid and the settings are inputs of the C function.
@@ -261,5 +270,5 @@ def compiled_dopri5(model: Model, grid: np.ndarray, rtol: float, atol: float,
     nx, n_p = model.f.size1_in(1), model.f.size1_in(2)
     x0, p = ca.MX.sym("x0", nx), ca.MX.sym("p", n_p)
     opt = ca.DM([float(grid[0]), float(rtol), float(atol), float(max_num_steps)])
-    xf = ext(x0, p, ca.DM(grid[1:]), opt)
-    return ca.Function("F", [x0, p], [xf], ["x0", "p"], ["xf"])
+    xf, counts = ext(x0, p, ca.DM(grid[1:]), opt)
+    return ca.Function("F", [x0, p], [xf, counts], ["x0", "p"], ["xf", "counts"])

@@ -3,8 +3,9 @@
 Checked here:
 
 - it is scipy's RK45 step for step: on the independent numpy model at the
-  same tolerance, scipy's states and ours differ by far less than either's
-  error (a different step sequence would differ by about the error);
+  same tolerance, the same number of right-hand sides, and states that
+  differ by far less than either's error (a different step sequence would
+  differ by about the error);
 - at the problem's tolerances (1e-10) ``simulate`` with it is within 1e-6 m
   (CG positions and clearance histories) of a tight CVODES BDF reference
   (rtol = atol = 1e-13), for the paper case and for a strap-on that tumbles
@@ -65,7 +66,9 @@ def test_steps_are_scipys(paper_problem, tol):
                     t_eval=grid, rtol=1e-13, atol=1e-13)
     F = compiled_dopri5(model, grid, tol, tol, 100000)
     p = model.params.nominal()
-    X = np.array(F(model.x0(ca.DM(p)), p)).T
+    out = F(x0=model.x0(ca.DM(p)), p=p)
+    X = np.array(out["xf"]).T
+    assert int(out["counts"][0]) == sol.nfev  # the same steps, the same rejections
     ours = np.abs(X - sol.y[:, 1:].T).max()
     error = np.abs(ref.y[:, 1:].T - X).max()
     assert error > 1e-7  # the comparison below means something
@@ -105,7 +108,7 @@ def test_failures_raise(paper_problem):
     p = model.params.nominal()
     few = compiled_dopri5(model, grid, 1e-10, 1e-10, 10)
     with pytest.raises(RuntimeError):
-        few(model.x0(ca.DM(p)), p)
+        few(x0=model.x0(ca.DM(p)), p=p)
     bad = np.array(p, dtype=float)
     bad[:] = np.nan
     with pytest.raises(IntegrationError):
