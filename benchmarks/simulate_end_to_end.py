@@ -29,6 +29,7 @@ import time
 from collections.abc import Callable
 
 import numpy as np
+from culling_estimate import culling_estimate
 from numpy_model import ClearancesNp
 
 from sepcasadi import names
@@ -122,8 +123,28 @@ def time_end_to_end(s, by_name: dict, rounds: int) -> dict:
     print("per phase [us]:")
     for who, ph in phases.items():
         print(f"  {who:16s} " + ", ".join(f"{k} {v:,.0f}" for k, v in ph.items()))
-    return {"rows": {k: {"time_ms": round(v * 1e3, 4), "speedup_vs_rk45_plus_clearances":
-                         round(base / v, 2)} for k, v in med.items()},
-            "phases_us": {who: {k: round(v, 1) for k, v in ph.items()}
-                          for who, ph in phases.items()},
-            "baseline_clearance_check_m": float(f"{check_m:.3e}")}
+    result = {"rows": {k: {"time_ms": round(v * 1e3, 4), "speedup_vs_rk45_plus_clearances":
+                           round(base / v, 2)} for k, v in med.items()},
+              "phases_us": {who: {k: round(v, 1) for k, v in ph.items()}
+                            for who, ph in phases.items()},
+              "baseline_clearance_check_m": float(f"{check_m:.3e}")}
+    if "dopri5" in sims:
+        result["culling_estimate_not_shipped"] = _culling(s, sims["dopri5"], phases, base,
+                                                          rounds)
+    return result
+
+
+def _culling(s, sim: Simulator, phases: dict, base_s: float, rounds: int) -> dict:
+    """Lever 2 measured (``culling_estimate.py``): what it would give, not what ships."""
+    est = culling_estimate(s.problem, sim, s.p, rounds)
+    ph = phases["ours, dopri5"]
+    whole_us = (ph["whole call"] - ph["outputs (65 on 301 times)"]
+                + est["estimated_culled_outputs_us"])
+    est["estimated_whole_call_us"] = round(whole_us, 1)
+    est["estimated_speedup_vs_rk45_plus_clearances"] = round(base_s * 1e6 / whole_us, 1)
+    print("culling (not shipped: simulate returns every clearance history exactly) [us]: "
+          + ", ".join(f"{k} {v:,.0f}" for k, v in est["phases_us"].items())
+          + f"; exact share {est['exact_share']:.3f}; culled outputs "
+            f"{est['estimated_culled_outputs_us']:,.0f}; whole call {whole_us:,.0f} "
+            f"(x{est['estimated_speedup_vs_rk45_plus_clearances']})")
+    return est
