@@ -10,6 +10,8 @@
 - :mod:`~sepcasadi.runtime.compiled`: the DAE in integrator form (the one
   builder) and the compiled backend; :mod:`~sepcasadi.runtime.compiler`: the
   C compiler and the verified on-disk cache;
+  :mod:`~sepcasadi.runtime.dopri5`: ``simulate``'s Dormand-Prince 5(4) in
+  generated C (``simulation.integrator: dopri5``);
 - :mod:`~sepcasadi.runtime.metrics`: the clearance metrics (the window
   metric; the protocol another metric implements) and the stable summary;
 - :mod:`~sepcasadi.runtime.output_names`: which outputs are the clearances;
