@@ -127,7 +127,7 @@ CASADI_SYMBOL_EXPORT int DOPRI5_NAME(const casadi_real** arg, casadi_real** res,
     if (h_abs < min_step) h_abs = min_step;
     accepted = 0; rejected = 0;
     while (!accepted) {
-      if (h_abs < min_step) return 1;
+      if (!(h_abs >= min_step)) return 1;  /* scipy's h_abs < min_step; NaN fails at once */
       if (++n_steps > max_steps) return 2;
       tn = t + h_abs;
       if (tn - t_bound > 0) tn = t_bound;
