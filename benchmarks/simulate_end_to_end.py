@@ -12,8 +12,10 @@ output grid AND the clearance histories on it.
 - Ours: :func:`sepcasadi.runtime.simulate.make_simulator` called on ``p``
   (what a loop over parameters pays; the build, compile and cache lookup are
   one-off costs, reported apart), CVODES Adams/functional at its row's
-  tolerance, compiled C and CasADi's VM. It computes all 65 outputs, not
-  only the clearances (more work than the baseline).
+  tolerance, compiled C and CasADi's VM; and with ``simulation.integrator:
+  dopri5`` (Dormand-Prince 5(4) in generated C, at its own row's
+  tolerance). It computes all 65 outputs, not only the clearances (more
+  work than the baseline).
 
 Per phase (median, microseconds): ours x0(p), integration, outputs, and the
 copies into the returned Trajectory; the baseline's integration and
@@ -27,6 +29,7 @@ import time
 from collections.abc import Callable
 
 import numpy as np
+from culling_estimate import culling_estimate
 from numpy_model import ClearancesNp
 
 from sepcasadi import names
@@ -35,6 +38,7 @@ from sepcasadi.runtime.simulate import Simulator, make_simulator
 BASELINES = ("scipy RK45, numpy rhs", "scipy DOP853, numpy rhs")
 OURS = "CVODES Adams/functional, simulation.compiled"
 OURS_VM = "CVODES Adams/functional, CasADi VM"
+DOPRI5 = "Dormand-Prince 5(4) in C, simulation.integrator dopri5"
 
 
 def _check_baseline_clearances(s, clear: ClearancesNp, X: np.ndarray) -> float:
@@ -51,9 +55,9 @@ def _check_baseline_clearances(s, clear: ClearancesNp, X: np.ndarray) -> float:
     return worst
 
 
-def _simulator(s, tol: float, compiled: bool) -> Simulator:
+def _simulator(s, tol: float, compiled: bool, integrator: str = "cvodes") -> Simulator:
     sim = s.sim.model_copy(update={"rtol": tol, "atol": tol, "method": "adams",
-                                   "compiled": compiled})
+                                   "compiled": compiled, "integrator": integrator})
     return make_simulator(s.model, sim)
 
 
@@ -89,9 +93,11 @@ def time_end_to_end(s, by_name: dict, rounds: int) -> dict:
         runs[f"{name.split(',')[0]} + numpy clearances (tol {by_name[name].tol:.2e})"] = (
             lambda r=run: clear(r()))
     sims = {}
-    for label, source, compiled in (("compiled", OURS, True), ("VM", OURS_VM, False)):
+    for label, source, compiled, integrator in (
+            ("dopri5", DOPRI5, True, "dopri5"), ("compiled", OURS, True, "cvodes"),
+            ("VM", OURS_VM, False, "cvodes")):
         if source in by_name:
-            sims[label] = _simulator(s, by_name[source].tol, compiled)
+            sims[label] = _simulator(s, by_name[source].tol, compiled, integrator)
             sims[label](s.p)
             runs[f"simulate end to end, {label} (tol {by_name[source].tol:.2e})"] = (
                 lambda f=sims[label]: f(s.p))
@@ -117,8 +123,28 @@ def time_end_to_end(s, by_name: dict, rounds: int) -> dict:
     print("per phase [us]:")
     for who, ph in phases.items():
         print(f"  {who:16s} " + ", ".join(f"{k} {v:,.0f}" for k, v in ph.items()))
-    return {"rows": {k: {"time_ms": round(v * 1e3, 4), "speedup_vs_rk45_plus_clearances":
-                         round(base / v, 2)} for k, v in med.items()},
-            "phases_us": {who: {k: round(v, 1) for k, v in ph.items()}
-                          for who, ph in phases.items()},
-            "baseline_clearance_check_m": float(f"{check_m:.3e}")}
+    result = {"rows": {k: {"time_ms": round(v * 1e3, 4), "speedup_vs_rk45_plus_clearances":
+                           round(base / v, 2)} for k, v in med.items()},
+              "phases_us": {who: {k: round(v, 1) for k, v in ph.items()}
+                            for who, ph in phases.items()},
+              "baseline_clearance_check_m": float(f"{check_m:.3e}")}
+    if "dopri5" in sims:
+        result["culling_estimate_not_shipped"] = _culling(s, sims["dopri5"], phases, base,
+                                                          rounds)
+    return result
+
+
+def _culling(s, sim: Simulator, phases: dict, base_s: float, rounds: int) -> dict:
+    """Lever 2 measured (``culling_estimate.py``): what it would give, not what ships."""
+    est = culling_estimate(s.problem, sim, s.p, rounds)
+    ph = phases["ours, dopri5"]
+    whole_us = (ph["whole call"] - ph["outputs (65 on 301 times)"]
+                + est["estimated_culled_outputs_us"])
+    est["estimated_whole_call_us"] = round(whole_us, 1)
+    est["estimated_speedup_vs_rk45_plus_clearances"] = round(base_s * 1e6 / whole_us, 1)
+    print("culling (not shipped: simulate returns every clearance history exactly) [us]: "
+          + ", ".join(f"{k} {v:,.0f}" for k, v in est["phases_us"].items())
+          + f"; exact share {est['exact_share']:.3f}; culled outputs "
+            f"{est['estimated_culled_outputs_us']:,.0f}; whole call {whole_us:,.0f} "
+            f"(x{est['estimated_speedup_vs_rk45_plus_clearances']})")
+    return est
