@@ -151,30 +151,67 @@ strapons:
       # moments are taken; the strap-on CG. Change it here (the force-moment
       # transfer is in the model) if a source gives another station.
       moment_reference_x: 0.0
-      # FREE-BODY CHOICE. The paper's free-body data (its Figs. 3-4, tests of
-      # each strap-on alone) are not printed, and no public source we found
-      # gives them; the paper says they "can be generated analytically or
-      # experimentally". So: the analytic estimate from this strap-on's
-      # geometry (surface: 10 m long, 1 m diameter, 1.5 m nose), slender-body
-      # nose normal force (2/rad on the cross-section, at 2/3 of a cone nose)
-      # plus Allen & Perkins' viscous cross-flow (C_dc 1.2, eta from L/D = 10).
-      # Cone nose: the shape the clearance surface uses. Fins: whether the
-      # ASLV strap-ons (SLV-3 first stages) carried fins could not be
-      # established from public material; the paper's "gas-tank attachments"
-      # are the strap-ons' secondary-injection TVC tanks (its Ref. 4), i.e.
-      # they were steered by thrust vectoring, so none are modelled (finless
-      # is the destabilising case; add free_body.fins to study them). The
-      # critical-slope study (results/paper_4deg/critical_slope) shows how the
-      # verdict depends on this choice.
+      # FREE-BODY READING: inferred (two-column). Why, sentence by sentence:
+      # The paper, on its Fig. 2: "The windward and leeward strap-ons have their
+      # gas-tank attachments in opposite directions (Fig. 2). So the separated
+      # strap-ons (without core) were tested in the same wind-tunnel for the
+      # leeward and the windward configuration." Different leeward and windward
+      # free bodies are therefore the paper's premise, not an anomaly.
+      # Its free-body fits (Figs. 3-4, linear in sideslip) are not printed, and
+      # no public source we found gives them, so there are two readings of them,
+      # both consistent with the printed data:
+      # - inferred (this file): the linear free body of each strap-on that makes
+      #   the paper's model reproduce both Table 1 columns, 1.2 deg (the
+      #   calibration of the interference) and 4 deg (the paper's Fig. 5
+      #   comparison). With the interference calibrated on the 1.2 deg column
+      #   that is the slope through the two columns' averages (form
+      #   two_column_fit): leeward C_S +0.10/rad, C_YM -1.69/rad; windward
+      #   C_S -0.41/rad, C_YM +7.62/rad, per rad of each strap-on's own beta
+      #   (+ when the cross-flow blows it towards the core). It is the best
+      #   stand-in for the unprinted figures, but it uses the 4 deg column, so
+      #   that column is no longer an independent check of the model: the
+      #   Table 1 check and fig05 mark it "fitted".
+      # - estimate (problems/paper_4deg_estimate.yaml): the finless geometric
+      #   estimate (slender-body nose + Allen & Perkins cross-flow). It misses
+      #   the 4 deg windward C_YM by 0.82 (-0.044 against 0.772).
+      # Both verdicts are reported side by side (results/README.md); the
+      # critical-slope study gives the free-body slope at which the verdict
+      # changes between them.
+      # ASSUMPTION intercept 0 (C_SF(0) = C_YMF(0) = 0): a body of revolution
+      # carries no side force or yawing moment at zero sideslip, and the
+      # attachments' offset is unmeasured. Table 1 cannot fix it: it has no
+      # zero-incidence column, and any intercept reproduces both columns
+      # exactly (the calibrated interference absorbs it); the intercept only
+      # decides how much of the zero-gap load decays as the gap opens.
+      # Consequence, kept and not tuned away: the leeward free-body side force
+      # at 4 deg is -0.007 (towards the core), where the paper calls it
+      # favourable; its slope (+0.10/rad) lies within the Table 1 scatter of
+      # zero (standard error 0.33/rad, see dispersions), so the data cannot
+      # decide its sign.
+      # ASSUMPTION fitted_range_deg +-12: the paper, "This linear fit allows us
+      # to extrapolate these aerodynamic coefficients beyond the wind-tunnel
+      # testing range (up to a sideslip angle of 12 deg)". Beyond it this
+      # package's large-angle join continues the fit along the slender-body
+      # shape plus the cross-flow term (sepcasadi/model/aero/free_body.py);
+      # `heuristic`'s assumption ledger shows the join at the edge of the test
+      # data (the 1.2-4 deg span) instead.
       free_body:
-        form: estimate
-        source: slender-body nose + Allen & Perkins cross-flow (NACA TR-1048), finless
+        form: two_column_fit
+        source: >-
+          inferred: slopes through Table 1's 1.2 and 4 deg columns (interference
+          calibrated at 1.2 deg), zero intercept, linear to 12 deg (the paper)
+        two_column_fit:
+          intercept: {C_S: 0.0, C_YM: 0.0}
+          fitted_range_deg: [-12.0, 12.0]
+        # The estimate's geometry entry stays: it gives the cross-flow term of
+        # the large-angle join and the default rate damping.
         estimate:
           nose_shape: cone
           crossflow_drag: 1.2     # subcritical circular cylinder in cross-flow
       calibration_incidence_deg: 1.2   # paper: the 1.2 deg column fixes the interference
       # Table 1 (leeward), as printed: two values each for the Top and Bottom rows.
-      # The 4 deg column is the paper's check of the model (Fig. 5), not calibration.
+      # The 4 deg column is the paper's check of the model (Fig. 5); the
+      # inferred reading fits it (see FREE-BODY READING), so here it is no check.
       tests:
         - incidence_deg: 1.2
           C_S: {top: [0.24, 0.27], bottom: [0.27, 0.31]}
@@ -182,10 +219,10 @@ strapons:
         - incidence_deg: 4.0
           C_S: {top: [0.26, 0.26], bottom: [0.26, 0.29]}
           C_YM: {top: [0.49, 0.45], bottom: [0.45, 0.40]}
-      # ASSUMPTION: beyond 30 deg of sideslip no model here is trusted (the
-      # cross-flow estimate holds further, but the zero-gap interference and
-      # the quasi-steady premise do not): runs beyond it carry a warning.
-      beta_max_deg: 30.0
+      # ASSUMPTION: the paper's linear free body is claimed to 12 deg of
+      # sideslip and no further (its text, above); beyond, the large-angle join
+      # is this package's, so runs that go beyond 12 deg carry a warning.
+      beta_max_deg: 12.0
       # ASSUMPTION: interference (bow-shock impingement and channel flow
       # between the bodies) decays over one strap-on diameter of opened gap.
       interference: {law: exponential, decay_length: 1.0}
@@ -242,21 +279,33 @@ dispersions:
       distribution: normal
       relative: true
       sigma: 0.033
-    # Free-body data: one analytic estimate for two identical bodies, so its
-    # error is common to both (a group over the strap-ons). ASSUMPTION: the
-    # slender-body nose slope +-10 % (3 sigma; linear theory against cone
-    # data at Mach 2), the cross-flow term +-20 % (Allen & Perkins' C_dc and
-    # eta are empirical).
-    - parameters: ["strapons.leeward.aero.free_body.nose_normal_slope",
-                   "strapons.windward.aero.free_body.nose_normal_slope"]
-      distribution: normal
-      relative: true
-      sigma: 0.033
+    # Cross-flow term of the large-angle join (beyond 12 deg of sideslip):
+    # one analytic estimate for two identical bodies, so its error is common
+    # to both. ASSUMPTION +-20 % (3 sigma; Allen & Perkins' C_dc and eta are
+    # empirical).
     - parameters: ["strapons.leeward.aero.free_body.crossflow_coefficient",
                    "strapons.windward.aero.free_body.crossflow_coefficient"]
       distribution: normal
       relative: true
       sigma: 0.0667
+    # Free-body slopes of the inferred reading [1/rad], each strap-on its own
+    # test: sigma = the standard error of the slope through the two Table 1
+    # columns from the scatter of their four printed values each,
+    # sqrt(s_1.2^2/4 + s_4^2/4) / (2.8 deg in rad) (s: sample standard
+    # deviation), a number of the data, not an assumption. The interference
+    # stays calibrated on the 1.2 deg column for every sample.
+    - parameters: ["strapons.leeward.aero.free_body.C_S.slope"]
+      distribution: normal
+      sigma: 0.33
+    - parameters: ["strapons.leeward.aero.free_body.C_YM.slope"]
+      distribution: normal
+      sigma: 0.48
+    - parameters: ["strapons.windward.aero.free_body.C_S.slope"]
+      distribution: normal
+      sigma: 0.41
+    - parameters: ["strapons.windward.aero.free_body.C_YM.slope"]
+      distribution: normal
+      sigma: 1.82
     # Initial rates W0 [rad/s] of the stack: ASSUMPTION 0.5 deg/s (3 sigma)
     # per axis, the attitude controller's limit cycle at separation (the
     # nominal file takes W0 = 0).
@@ -309,14 +358,14 @@ dispersions:
     # Axial CG offset: ASSUMPTION +-6 cm (3 sigma), where the residual
     # propellant lies. The CG moves by -d within a body whose geometry stays
     # in place: the CG's position in L by -d, every point given relative to
-    # the CG (surface ends, spring points, aero reference and centres of
-    # pressure) by +d; one draw, the scales give the signs.
+    # the CG (surface ends, spring points, aero reference and the cross-flow
+    # centre of pressure) by +d; one draw, the scales give the signs.
     - parameters: ["strapons.leeward.cg_L[0]", "strapons.leeward.surface.x_aft", "strapons.leeward.surface.x_nose",
                    "strapons.leeward.springs.0.strapon_point_S[0]", "strapons.leeward.springs.1.strapon_point_S[0]",
                    "strapons.leeward.springs.2.strapon_point_S[0]", "strapons.leeward.springs.3.strapon_point_S[0]",
-                   "strapons.leeward.aero.moment_reference_x", "strapons.leeward.aero.free_body.nose_cp_x",
+                   "strapons.leeward.aero.moment_reference_x",
                    "strapons.leeward.aero.free_body.crossflow_cp_x"]
-      scales: [-1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
+      scales: [-1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
       distribution: normal
       sigma: 0.02
     # Tail-off thrust: ASSUMPTION +-20 % (3 sigma): the tail-off is the least
@@ -394,14 +443,14 @@ dispersions:
     # Axial CG offset: ASSUMPTION +-6 cm (3 sigma), where the residual
     # propellant lies. The CG moves by -d within a body whose geometry stays
     # in place: the CG's position in L by -d, every point given relative to
-    # the CG (surface ends, spring points, aero reference and centres of
-    # pressure) by +d; one draw, the scales give the signs.
+    # the CG (surface ends, spring points, aero reference and the cross-flow
+    # centre of pressure) by +d; one draw, the scales give the signs.
     - parameters: ["strapons.windward.cg_L[0]", "strapons.windward.surface.x_aft", "strapons.windward.surface.x_nose",
                    "strapons.windward.springs.0.strapon_point_S[0]", "strapons.windward.springs.1.strapon_point_S[0]",
                    "strapons.windward.springs.2.strapon_point_S[0]", "strapons.windward.springs.3.strapon_point_S[0]",
-                   "strapons.windward.aero.moment_reference_x", "strapons.windward.aero.free_body.nose_cp_x",
+                   "strapons.windward.aero.moment_reference_x",
                    "strapons.windward.aero.free_body.crossflow_cp_x"]
-      scales: [-1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
+      scales: [-1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
       distribution: normal
       sigma: 0.02
     # Tail-off thrust: ASSUMPTION +-20 % (3 sigma): the tail-off is the least

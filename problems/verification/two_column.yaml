@@ -1,21 +1,19 @@
-# NOT THE PAPER'S METHOD. The paper configuration with the free-body slopes
-# fitted through both Table 1 columns (zero intercept), as an earlier version
-# of this package did: it pushes the incidence dependence of the interference
-# into free-body slopes no isolated body has (windward and leeward strap-ons,
-# nearly the same body, get opposite static stabilities). Kept as a named
-# option and for tests of the study machinery that need a run whose clearance
-# grows through the analysis window; never as the paper configuration.
+# The paper configuration (its inferred reading: slopes through both Table 1
+# columns, zero intercept) with the linear fit ending at the edge of the test
+# data (the 1.2-4 deg sideslip span) instead of the paper's 12 deg: beyond it
+# the large-angle join takes over. This is the form an earlier version of this
+# package ran as its paper configuration, and the large-angle-join entry of
+# `heuristic`'s assumption ledger. Kept for the tests of the study machinery
+# that need a run whose clearance grows through the analysis window.
 base: ../paper_4deg.yaml
 name: verification_two_column
 description: >-
-  Paper configuration with the earlier two-column free-body fit (not the
-  paper's method).
+  Paper configuration, inferred reading, linear fit only over the span of the
+  two test sideslips.
 strapons:
   leeward:
     aero:
-      free_body: {form: two_column_fit, two_column_fit: {intercept: {C_S: 0.0, C_YM: 0.0}}}
-      beta_max_deg: 12.0
+      free_body: {two_column_fit: {fitted_range_deg: null}}
   windward:
     aero:
-      free_body: {form: two_column_fit, two_column_fit: {intercept: {C_S: 0.0, C_YM: 0.0}}}
-      beta_max_deg: 12.0
+      free_body: {two_column_fit: {fitted_range_deg: null}}

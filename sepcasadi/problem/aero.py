@@ -10,10 +10,10 @@ free-body part (the strap-on alone) is one of four forms, chosen by
 - ``table``: C_S, C_YM (optionally C_A) against sideslip, a CasADi B-spline;
 - ``estimate``: slender-body nose + viscous cross-flow (+ fins) from the
   strap-on's geometry (its ``surface``);
-- ``two_column_fit``: NOT the paper's method. The free-body slopes fitted
-  through two Table 1 columns with an assumed intercept (an earlier version
-  of this package); it pushes the incidence dependence of the interference
-  into free-body slopes no isolated body has.
+- ``two_column_fit``: the *inferred* reading of the unprinted Figs. 3-4: the
+  linear free body of each strap-on whose slopes make the model reproduce
+  both Table 1 columns (with an assumed intercept). It uses the second
+  column, so that column is then no independent check of the model.
 
 The interference at zero gap is always calibrated as the paper does: the
 test at ``calibration_incidence_deg`` minus the free-body value there.
@@ -145,10 +145,27 @@ class EstimateFreeBody(Strict):
 
 
 class TwoColumnFit(Strict):
-    """NOT the paper's method: free-body slopes through two Table 1 columns."""
+    """The inferred reading: free-body slopes through two Table 1 columns.
+
+    With the interference calibrated on one column, slopes through both make
+    the model reproduce both; the intercept cancels at zero gap (it only
+    moves load between the free body and the gap-dependent interference).
+    """
 
     intercept: dict[Literal["C_S", "C_YM"], float] = Field(
         description="the assumption it needs: C_SF(0) and C_YMF(0)")
+    fitted_range_deg: tuple[float, float] | None = Field(
+        None, description="[deg] sideslip range of the linear fit (the paper extrapolated "
+        "its fits to 12 deg); None: the span of the two test sideslips. Beyond it the "
+        "large-angle form joins")
+
+    @model_validator(mode="after")
+    def _range(self) -> TwoColumnFit:
+        if self.fitted_range_deg is not None:
+            lo, hi = self.fitted_range_deg
+            if not lo < hi:
+                raise ValueError("fitted_range_deg must be (low, high) with low < high")
+        return self
 
 
 class FreeBody(Strict):
@@ -172,6 +189,27 @@ class FreeBody(Strict):
         if getattr(self, self.form) is None:
             raise ValueError(f"form is {self.form!r} but the {self.form!r} entry is missing")
         return self
+
+    @property
+    def reading(self) -> str:
+        """Name of the reading of the paper's unprinted Figs. 3-4 this form is."""
+        if self.form == "estimate":
+            fins = "with fins" if self.estimate.fins is not None else "finless"
+            return f"estimate (geometric, {fins})"
+        return READINGS[self.form]
+
+
+READINGS = {
+    "two_column_fit": "inferred (two-column)",
+    "linear": "linear fits (given)",
+    "table": "table (given)",
+}
+
+
+def aero_reading(forms: dict[str, FreeBody]) -> str:
+    """One name for the readings of several strap-ons' free bodies (``a / b`` if mixed)."""
+    names = sorted({fb.reading for fb in forms.values()})
+    return " / ".join(names) if names else "none (no aerodynamics)"
 
 
 class Damping(Strict):

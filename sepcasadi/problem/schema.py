@@ -199,6 +199,10 @@ class Environment(Strict):
     angle_of_attack_deg: float = 0.0
     sideslip_deg: float = 0.0
     gravity_L: Vec3 = Field((0.0, 0.0, 0.0), description="[m/s^2] gravity in L")
+    dynamic_pressure_model: Literal["own", "constant"] = Field(
+        "own", description="own: each strap-on's q from its own airspeed, "
+        "q_inf |u_S|^2 / V_inf^2 (density of the free stream); constant: q_inf and V_inf "
+        "throughout (the flight condition of Table 2)")
 
 
 class Forces(Strict):

@@ -50,8 +50,11 @@ def free_body_figure(curves: AeroCurves, coefficient: str, path: Path, title: st
     fig.savefig(path, dpi=120)
 
 
-def model_figure(curves: AeroCurves, path: Path, title: str) -> None:
-    """Fig. 5 equivalent: zero-gap model against incidence, Table 1 points."""
+def model_figure(curves: AeroCurves, path: Path, title: str, note: str | None = None) -> None:
+    """Fig. 5 equivalent: zero-gap model against incidence, Table 1 points.
+
+    ``note`` (e.g. that the check column was fitted) is printed under the key.
+    """
     fig = Figure(figsize=(11, 4.4))
     axes = fig.subplots(1, 2)
     for ax, coef in zip(axes, ("C_S", "C_YM"), strict=True):
@@ -74,21 +77,30 @@ def model_figure(curves: AeroCurves, path: Path, title: str) -> None:
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=7)
     fig.suptitle(title, fontsize=10)
-    fig.text(0.01, 0.01, "squares: Table 1 averages (filled: calibration column, open: check); "
-             "dots: the individual test values", fontsize=7)
-    fig.tight_layout(rect=(0, 0.04, 1, 0.95))
+    fig.text(0.01, 0.035, "squares: Table 1 averages (filled: calibration column, open: "
+             "check or fitted); dots: the individual test values", fontsize=7)
+    if note:
+        fig.text(0.01, 0.008, f"NOTE: {note}", fontsize=7, color="C3")
+    fig.tight_layout(rect=(0, 0.06, 1, 0.95))
     fig.savefig(path, dpi=120)
 
 
-def write_aero_figures(curves: AeroCurves, folder: Path, name: str) -> dict[str, Any]:
-    """Figs. 3-5 equivalents into ``folder``; returns ``table1_check`` and the file names."""
+def write_aero_figures(curves: AeroCurves, folder: Path, name: str,
+                       note: str | None = None) -> dict[str, Any]:
+    """Figs. 3-5 equivalents into ``folder``; returns ``table1_check`` and the file names.
+
+    ``note`` goes under Fig. 5 (e.g. that the check column was fitted).
+    """
     files = {"fig03_free_body_side_force.png": "C_S", "fig04_free_body_yawing_moment.png": "C_YM"}
     for fname, coef in files.items():
         fig_no = "3" if coef == "C_S" else "4"
         free_body_figure(curves, coef, folder / fname,
                          f"{name}: free-body {coef} against sideslip (cf. paper Fig. {fig_no})")
+    fitted = any(r["role"] == "fitted" for r in curves.rows)
+    suffix = " (4 deg column fitted: no independent check)" if fitted else ""
     model_figure(curves, folder / "fig05_aero_model.png",
-                 f"{name}: aerodynamic model at zero gap vs Table 1 (cf. paper Fig. 5)")
+                 f"{name}: aerodynamic model at zero gap vs Table 1 (cf. paper Fig. 5)"
+                 f"{suffix}", note if fitted else None)
     return {"table1_check": [dict(r) for r in curves.rows],
             "aero_figures": [*files, "fig05_aero_model.png"]}
 

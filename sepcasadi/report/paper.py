@@ -11,6 +11,8 @@ from typing import Any
 
 from sepcasadi.report import figures
 from sepcasadi.report.aero_figures import console_table1_check, write_aero_figures
+from sepcasadi.report.assumptions import FILE as ASSUMPTIONS_FILE
+from sepcasadi.report.assumptions import console_ledger, write_assumptions
 from sepcasadi.report.console import body_line, verdict, warning_lines
 from sepcasadi.report.nominal import beta_line, headline_entries
 from sepcasadi.report.writer import write_trajectory_csv
@@ -54,15 +56,22 @@ def write_paper(result: PaperResult, folder: Path) -> dict[str, Any]:
     ``bodies``) are the adverse case's; ``nominal`` holds the nominal run's.
     """
     files = write_paper_figures(result, folder)
-    aero = write_aero_figures(result.aero, folder, result.problem.name) if result.aero else {}
+    aero = (write_aero_figures(result.aero, folder, result.problem.name,
+                               result.findings.get("table1_check_note"))
+            if result.aero else {})
     files += list(aero.get("aero_figures", []))
     write_trajectory_csv(folder / "trajectory_nominal.csv", result.nominal)
     write_trajectory_csv(folder / "trajectory_adverse.csv", result.adverse)
     files += ["trajectory_nominal.csv", "trajectory_adverse.csv", "summary.json"]
+    ledger = {}
+    if result.ledger is not None:
+        ledger = {"assumptions": write_assumptions(result.ledger, folder, result.reading)["table"]}
+        files.append(ASSUMPTIONS_FILE)
     return {
         **_headline(result, ADVERSE),
         "nominal": _headline(result, NOMINAL),
         "aero_fraction": result.fraction,
+        "aero_reading": result.reading,
         "analysis_window_s": list(result.window_s),
         "window_min_clearance_m": {k: dict(v) for k, v in result.metric.items()},
         "heuristic_multipliers": result.case.as_dict(),
@@ -71,6 +80,7 @@ def write_paper(result: PaperResult, folder: Path) -> dict[str, Any]:
         "direction_disagreements": list(result.case.disagreements()),
         **aero,
         "findings": dict(result.findings),
+        **ledger,
         "warnings": list(result.warnings),
         "files": sorted(files),
     }
@@ -92,7 +102,13 @@ def console_paper(result: PaperResult) -> list[str]:
     lines.append(f"  adverse directions: {result.case.rule}")
     for name in result.case.disagreements():
         lines.append(f"  paper's rule and AD sign disagree on {name} (the paper's rule used)")
+    lines.append(f"  aero reading: {result.reading}")
     if result.aero is not None:
         lines += ["  Table 1 check (zero gap):"]
         lines += [f"    {line}" for line in console_table1_check(result.aero.rows)]
+        note = result.findings.get("table1_check_note")
+        if note and not result.findings.get("table1_check_independent", True):
+            lines.append(f"    note: {note}")
+    if result.ledger is not None:
+        lines += [f"  {line}" for line in console_ledger(result.ledger)]
     return lines + warning_lines(result.warnings)

@@ -26,6 +26,7 @@ from sepcasadi.model.aero.curves import AeroCurves, aero_curves
 from sepcasadi.model.aero.directions import compare_directions, paper_adverse_directions
 from sepcasadi.model.build import build_model
 from sepcasadi.model.model import aero_multiplier_names
+from sepcasadi.problem.aero import aero_reading
 from sepcasadi.problem.schema import Problem
 from sepcasadi.runtime.evaluator import make_evaluator
 from sepcasadi.runtime.hazard import HazardEvaluator, HazardMetric, hazard_metric
@@ -39,6 +40,7 @@ from sepcasadi.runtime.metrics import (
 from sepcasadi.runtime.progress import SILENT, Progress
 from sepcasadi.runtime.settings import IntegratorSettings
 from sepcasadi.runtime.simulate import Trajectory, output_grid, simulate
+from sepcasadi.studies.assumptions import Ledger, corner_multipliers, run_ledger
 from sepcasadi.studies.heuristic import HeuristicCase, heuristic_case
 from sepcasadi.studies.nominal import beta_limits
 
@@ -53,9 +55,14 @@ def adverse_label(fraction: float) -> str:
 
 @dataclass(frozen=True)
 class PaperOptions:
-    """Settings of the paper study: ``fraction`` overrides ``uncertainty.aero_fraction``."""
+    """Settings of the paper study.
+
+    ``fraction`` overrides ``uncertainty.aero_fraction``; ``ledger`` runs the
+    assumption ledger (:mod:`sepcasadi.studies.assumptions`; a few seconds).
+    """
 
     fraction: float | None = None
+    ledger: bool = True
 
 
 @dataclass(frozen=True)
@@ -75,6 +82,8 @@ class PaperResult:
     warnings: tuple[str, ...]
     directions: tuple[Mapping[str, Any], ...] = ()  # paper rule against AD sign, per multiplier
     aero: AeroCurves | None = None  # Figs. 3-5 numbers and the Table 1 check
+    reading: str = ""  # which reading of the paper's free-body figures (aero_reading)
+    ledger: Ledger | None = None  # the assumption ledger (None: not run)
 
     @property
     def label(self) -> str:
@@ -109,7 +118,7 @@ def run_paper_study(problem: Problem, options: PaperOptions | None = None,
     fraction = problem.uncertainty.aero_fraction
     if options.fraction is not None:
         fraction = float(options.fraction)
-    bar = progress.task("heuristic: model, gradients, two runs", total=3)
+    bar = progress.task("heuristic: model, gradients, two runs, assumption ledger", total=4)
     try:
         model = build_model(problem)
         window = problem.analysis.window or (0.0, problem.simulation.t_final)
@@ -127,18 +136,49 @@ def run_paper_study(problem: Problem, options: PaperOptions | None = None,
         runs = {NOMINAL: simulate(model, ev.base_p, problem.simulation),
                 ADVERSE: simulate(model, ev.p_of(case.multipliers), problem.simulation)}
         bar.update(1)
+        hev = HazardEvaluator.of(model, len(runs[NOMINAL].t))
+        hazard = {k: hazard_metric(t, hev) for k, t in runs.items()}
+        ledger = (run_ledger(problem, model, corner_multipliers(case.names, case.multipliers),
+                             hazard) if options.ledger else None)
+        bar.update(1)
     finally:
         bar.close()
-    hev = HazardEvaluator.of(model, len(runs[NOMINAL].t))
-    hazard = {k: hazard_metric(t, hev) for k, t in runs.items()}
+    reading = reading_of(problem)
     return PaperResult(
         problem=problem, fraction=fraction, nominal=runs[NOMINAL], adverse=runs[ADVERSE],
         case=case, window_s=tuple(window),
         metric={k: strapon_window_metric(t, window) for k, t in runs.items()}, hazard=hazard,
         clearance={k: clearance_summary(t) for k, t in runs.items()},
-        findings=findings_of(runs[NOMINAL], runs[ADVERSE], window, hazard),
+        findings={**findings_of(runs[NOMINAL], runs[ADVERSE], window, hazard),
+                  **reading_findings(problem, reading)},
         warnings=_warnings(problem, runs, hazard, adverse_label(fraction)),
-        directions=tuple(directions), aero=aero_curves(problem))
+        directions=tuple(directions), aero=aero_curves(problem), reading=reading,
+        ledger=ledger)
+
+
+def reading_of(problem: Problem) -> str:
+    """Name of the reading of the paper's free-body figures the problem takes."""
+    return aero_reading({n: s.aero.free_body for n, s in problem.strapons.items()
+                         if s.aero is not None})
+
+
+def reading_findings(problem: Problem, reading: str) -> dict[str, Any]:
+    """The reading used, and whether Table 1's check column is still a check.
+
+    With ``two_column_fit`` (the inferred reading) every column is fitted:
+    the paper's Fig. 5 comparison is then reproduced by construction, not a
+    test of the model.
+    """
+    fitted = any(s.aero is not None and s.aero.free_body.form == "two_column_fit"
+                 for s in problem.strapons.values())
+    return {"aero_reading": reading,
+            "table1_check_independent": not fitted,
+            "table1_check_note": (
+                "the inferred reading fits both Table 1 columns: the 4 deg comparison "
+                "(the paper's Fig. 5) is reproduced by construction, not an independent check"
+                if fitted else
+                "the 1.2 deg column calibrates the interference; the other column is an "
+                "independent check of the model")}
 
 
 def _warnings(problem: Problem, runs: Mapping[str, Trajectory],

@@ -12,6 +12,7 @@ import math
 import casadi as ca
 import numpy as np
 import pytest
+import yaml
 
 from sepcasadi import names
 from sepcasadi.model.aero import table1_check
@@ -24,8 +25,10 @@ from sepcasadi.runtime.simulate import simulate
 from tests.conftest import PROBLEMS
 from tests.helpers import pitch_quaternion
 
-PAPER = PROBLEMS / "paper_4deg.yaml"
+PAPER = PROBLEMS / "paper_4deg.yaml"  # the inferred reading (two-column)
 CAL = PROBLEMS / "paper_1p2deg.yaml"
+ESTIMATE = PROBLEMS / "paper_4deg_estimate.yaml"  # the estimate reading (geometric, finless)
+CAL_ESTIMATE = PROBLEMS / "paper_1p2deg_estimate.yaml"
 TWO_COLUMN = PROBLEMS / "verification" / "two_column.yaml"
 # Table 1 "Average" row as printed in the paper (three digits).
 PRINTED = {
@@ -58,12 +61,21 @@ def _far_state(model, p, strapon: str, theta: float, lateral: float = 40.0) -> n
     return x
 
 
-def test_paper_sign_statements_at_the_test_incidence():
+@pytest.mark.parametrize("path", [ESTIMATE, PAPER], ids=["estimate", "inferred"])
+def test_paper_sign_statements_at_the_test_incidence(path):
     """Paper: "the free-body side-force coefficient for the leeward strap-on is
     favorable to separation ..., while the coefficient for the windward
-    strap-on is adverse"; Table 1's zero-gap totals are positive (away)."""
-    _, _, _, y = _at_x0(PAPER)
-    assert y[names.output("leeward", "C_SF")] > 0.0
+    strap-on is adverse"; Table 1's zero-gap totals are positive (away).
+
+    The inferred reading (zero intercept) gives the leeward free body a side
+    force of -0.007 towards the core at 4 deg, from a slope that the Table 1
+    scatter cannot tell from zero (paper_4deg.yaml, FREE-BODY READING): only
+    the estimate meets the leeward statement, and the test says so."""
+    _, _, _, y = _at_x0(path)
+    if path == ESTIMATE:
+        assert y[names.output("leeward", "C_SF")] > 0.0
+    else:
+        assert -0.008 < y[names.output("leeward", "C_SF")] < 0.0
     assert y[names.output("windward", "C_SF")] < 0.0
     for s in ("leeward", "windward"):
         assert y[names.output(s, "C_S")] > 0.0
@@ -73,19 +85,66 @@ def test_paper_sign_statements_at_the_test_incidence():
             y[names.output(s, "C_YMF")] + y[names.output(s, "C_YMI")], abs=1e-15)  # Eq. 10
 
 
+@pytest.mark.parametrize("path", [CAL, CAL_ESTIMATE], ids=["inferred", "estimate"])
 @pytest.mark.parametrize("strapon", ["leeward", "windward"])
-def test_calibration_reproduces_the_calibration_column(strapon):
+def test_calibration_reproduces_the_calibration_column(strapon, path):
     """At 1.2 deg and zero gap the model gives Table 1's averages (to rounding)."""
-    _, _, _, y = _at_x0(CAL)
+    _, _, _, y = _at_x0(path)
     for c, printed in PRINTED[(1.2, strapon)].items():
         assert y[names.output(strapon, c)] == pytest.approx(printed, abs=5.1e-4)
 
 
-def test_check_column_differences_are_what_the_table_says(paper_problem):
-    """The 4-deg column is a check: the table's model value is the model's own
-    zero-gap output, and its difference is model minus the printed average."""
-    _, _, _, y = _at_x0(PAPER)
-    rows = table1_check(paper_problem)
+def _yaml_average(path, strapon: str, incidence: float, coefficient: str) -> float:
+    """Average of the four Table 1 values as the problem file holds them (read here)."""
+    data = yaml.safe_load(path.read_text())
+    tests = data["strapons"][strapon]["aero"]["tests"]
+    col = next(t for t in tests if t["incidence_deg"] == incidence)[coefficient]
+    values = [*col["top"], *col["bottom"]]
+    return sum(values) / len(values)
+
+
+@pytest.mark.parametrize("strapon", ["leeward", "windward"])
+def test_inferred_reading_reproduces_both_table1_columns(strapon):
+    """The inferred reading: the model's zero-gap C_S and C_YM (its output
+    Functions at the initial state) at 1.2 and 4 deg equal the averages of
+    the Table 1 values in the file, and the printed averages to rounding."""
+    for path, inc in ((CAL, 1.2), (PAPER, 4.0)):
+        _, _, _, y = _at_x0(path)
+        for c in ("C_S", "C_YM"):
+            model = y[names.output(strapon, c)]
+            assert model == pytest.approx(_yaml_average(PAPER, strapon, inc, c), abs=1e-12)
+            assert model == pytest.approx(PRINTED[(inc, strapon)][c], abs=5.1e-4)
+
+
+def test_inferred_intercept_does_not_move_the_zero_gap_values():
+    """Any free-body intercept reproduces both columns (the calibrated
+    interference absorbs it); it only moves load into the free body."""
+    base = _at_x0(PAPER)[3]
+    shifted = _at_x0(PAPER, [f"strapons.{s}.aero.free_body.two_column_fit.intercept="
+                             "{C_S: 0.05, C_YM: -0.1}" for s in ("leeward", "windward")])[3]
+    for s in ("leeward", "windward"):
+        for c in ("C_S", "C_YM"):
+            assert shifted[names.output(s, c)] == pytest.approx(base[names.output(s, c)],
+                                                                abs=1e-12)
+        assert shifted[names.output(s, "C_SF")] == pytest.approx(
+            base[names.output(s, "C_SF")] + 0.05, abs=1e-12)
+
+
+def test_estimate_misses_the_windward_4deg_yawing_moment():
+    """The estimate reading: its 4-deg windward C_YM is -0.044 against the
+    test's 0.772 (the miss of 0.82 both problem files quote)."""
+    _, _, _, y = _at_x0(ESTIMATE)
+    assert y[names.output("windward", "C_YM")] == pytest.approx(-0.044, abs=2e-3)
+    assert PRINTED[(4.0, "windward")]["C_YM"] - y[names.output("windward", "C_YM")] \
+        == pytest.approx(0.82, abs=5e-3)
+
+
+def test_check_column_differences_are_what_the_table_says():
+    """With the estimate the 4-deg column is a check: the table's model value
+    is the model's own zero-gap output, and its difference is model minus the
+    printed average."""
+    _, _, _, y = _at_x0(ESTIMATE)
+    rows = table1_check(load_problem(ESTIMATE))
     assert {r["role"] for r in rows} == {"calibration", "check"}
     for r in rows:
         printed = PRINTED[(r["incidence_deg"], r["strapon"])][r["coefficient"]]
@@ -100,9 +159,10 @@ def test_check_column_differences_are_what_the_table_says(paper_problem):
             assert r["beta_deg"] == pytest.approx(sign * 4.0, abs=1e-12)
 
 
-def test_two_column_option_is_the_old_fit():
-    """Not the paper's method: slopes through both columns (printed averages)."""
-    problem = load_problem(TWO_COLUMN)
+@pytest.mark.parametrize("path", [PAPER, TWO_COLUMN], ids=["paper", "two_column"])
+def test_two_column_slopes_are_through_both_columns(path):
+    """The inferred reading: slopes through both columns (printed averages)."""
+    problem = load_problem(path)
     model = build_model(problem)
     v = dict(zip(model.params.names, model.params.values, strict=True))
     span = math.radians(4.0 - 1.2)
@@ -123,7 +183,7 @@ def test_estimate_against_published_values():
     assert nose_cp_from_tip("tangent_ogive", 40.0, 0.5) / 40.0 == pytest.approx(0.466, abs=1e-3)
     # Allen & Perkins' eta at fineness 10 reads 0.68 on their curve
     assert fineness_eta(10.0) == pytest.approx(0.68, abs=0.01)
-    problem, model, p, _ = _at_x0(PAPER)
+    problem, model, p, _ = _at_x0(ESTIMATE)
     x = _far_state(model, p, "windward", 0.0)
     y = _outputs(model, x, p)
     beta = y[names.output("windward", "beta")]
@@ -223,7 +283,7 @@ def test_moment_reference_transfer_leaves_the_physics_unchanged():
     the station its coefficients are referred to (M_CG = M_ref + r x F)."""
     xdots = []
     for x_ref in (0.0, 2.5):
-        problem = load_problem(PAPER, [f"strapons.windward.aero.moment_reference_x={x_ref}"])
+        problem = load_problem(ESTIMATE, [f"strapons.windward.aero.moment_reference_x={x_ref}"])
         model = build_model(problem)
         p = model.params.nominal()
         x = _far_state(model, p, "windward", math.radians(6.0))
@@ -254,6 +314,39 @@ def test_dynamic_pressure_of_a_slowing_strapon():
                                                                       "n_output": 31}))
     q = traj[names.output("windward", "q")]
     assert q[-1] < q[0]
+
+
+@pytest.mark.parametrize("q_model", ["own", "constant"])
+def test_dynamic_pressure_model_scales_the_aero_force(q_model):
+    """At a fixed incidence (the strap-on's velocity relative to the air scaled
+    by k, direction kept) the aero force grows as k^2 with its own q and does
+    not change with constant q. Aero only, no rotation (no damping): the
+    strap-on's acceleration is F_A / m."""
+    problem, model, p, _ = _at_x0(PAPER, [
+        f"environment.dynamic_pressure_model={q_model}",
+        "forces={springs: false, thrust: false, aero: true, gravity: false}"])
+    env = problem.environment
+    v_inf = env.mach * env.speed_of_sound
+    a = math.radians(env.angle_of_attack_deg)
+    u0 = np.array([v_inf * math.cos(a), 0.0, v_inf * math.sin(a)])  # at t = 0, S = L axes
+    sl = model.state_slice("windward")
+    acc, beta, q = [], [], []
+    for k in (1.0, 0.8, 1.3):
+        x = np.array(model.x0(p)).ravel()
+        x[sl.start + 3:sl.start + 6] = (k - 1.0) * u0  # body velocity: u_S = k u0
+        xdot = np.array(model.f(0.0, x, p)).ravel()[sl]
+        y = _outputs(model, x, p)
+        acc.append(np.linalg.norm(xdot[3:6]))
+        beta.append(y[names.output("windward", "beta")])
+        q.append(y[names.output("windward", "q")])
+    assert beta[1] == pytest.approx(beta[0], abs=1e-14)  # the same incidence
+    assert beta[2] == pytest.approx(beta[0], abs=1e-14)
+    assert acc[0] > 1.0  # a real load: ~q A C_S / m
+    for k, f, qk in zip((0.8, 1.3), acc[1:], q[1:], strict=True):
+        expected = k**2 if q_model == "own" else 1.0
+        assert f / acc[0] == pytest.approx(expected, rel=1e-12)
+        assert qk / q[0] == pytest.approx(expected, rel=1e-12)
+    assert q[0] == pytest.approx(env.dynamic_pressure, rel=1e-12)
 
 
 def test_default_damping_is_the_slender_body_value(paper_problem):

@@ -2,7 +2,7 @@
 
 Parameter names are ``strapons.<name>.aero.<entry>`` (what ``--set`` and the
 uncertainty box take); outputs ``<name>.<quantity>`` (``sepcasadi.names``):
-``beta``, ``q`` (own dynamic pressure), ``C_S``, ``C_YM``, ``C_A`` and their
+``beta``, ``q`` (its dynamic pressure), ``C_S``, ``C_YM``, ``C_A`` and their
 parts ``C_SF``, ``C_SI``, ``C_YMF``, ``C_YMI``.
 """
 
@@ -65,7 +65,12 @@ def aero_environment(pb, problem: Problem) -> AeroEnvironment:
 
 def _load_inputs(problem: Problem, name: str, env: AeroEnvironment, u_S: ca.SX, form,
                  make) -> LoadInputs:
-    """Strap-on ``name``'s own dynamic pressure and speed, reference sizes and damping."""
+    """Strap-on ``name``'s dynamic pressure and speed, reference sizes and damping.
+
+    ``environment.dynamic_pressure_model``: ``own`` (default) scales q with the
+    strap-on's own airspeed squared, the damping with its own speed;
+    ``constant`` keeps the free stream's q and speed.
+    """
     cfg = problem.strapons[name]
     a = cfg.aero
     speed_sq = ca.dot(u_S, u_S)
@@ -73,8 +78,11 @@ def _load_inputs(problem: Problem, name: str, env: AeroEnvironment, u_S: ca.SX, 
     if c_mq is None:  # the same isolated-body estimate as the free-body slopes
         c_mq = geometry_estimate(a, cfg.surface, problem.environment.mach).damping_C_mq(
             a.reference_length)
-    return LoadInputs(q=own_dynamic_pressure(env.q, speed_sq, env.speed),
-                      speed=ca.sqrt(speed_sq),
+    if problem.environment.dynamic_pressure_model == "constant":
+        q, speed = env.q, env.speed  # Table 2's flight condition throughout
+    else:
+        q, speed = own_dynamic_pressure(env.q, speed_sq, env.speed), ca.sqrt(speed_sq)
+    return LoadInputs(q=q, speed=speed,
                       reference_area=make("reference_area", a.reference_area, "m^2"),
                       reference_length=form.ref.length, moment_reference_x=form.ref.x,
                       C_mq=make("damping.C_mq", c_mq, "1/rad"))

@@ -13,6 +13,7 @@ from sepcasadi.model.aero.calibration import (
     table1_check,
     zero_gap_interference,
 )
+from sepcasadi.model.aero.forms import two_column_range
 from sepcasadi.problem.schema import Problem
 
 
@@ -48,9 +49,9 @@ def _data_range(problem: Problem, name: str) -> tuple[float, float] | None:
     if fb.form == "table":
         return fb.table.beta_deg[0], fb.table.beta_deg[-1]
     if fb.form == "two_column_fit":
-        b = sorted(math.degrees(sideslip_at_incidence(problem, name, tp.incidence_deg))
-                   for tp in problem.strapons[name].aero.tests)
-        return b[0], b[-1]
+        lo, hi = two_column_range(problem.strapons[name].aero,
+                                  lambda inc: sideslip_at_incidence(problem, name, inc))
+        return math.degrees(lo), math.degrees(hi)
     return None
 
 

@@ -45,7 +45,7 @@ def geometry_estimate(aero: StrapOnAero, surface, mach: float) -> EstimateNumber
 
 
 def two_column_slopes(aero: StrapOnAero, beta_of: Callable[[float], float]) -> dict[str, float]:
-    """NOT the paper's method: slopes through the two Table 1 columns."""
+    """The inferred reading's slopes: through the two Table 1 columns' averages."""
     p1, p2 = aero.tests
     b1, b2 = beta_of(p1.incidence_deg), beta_of(p2.incidence_deg)
     if abs(b2 - b1) < 1e-9:
@@ -53,6 +53,18 @@ def two_column_slopes(aero: StrapOnAero, beta_of: Callable[[float], float]) -> d
                          "separation plane")
     return {c: (getattr(p2, c).average - getattr(p1, c).average) / (b2 - b1)
             for c in COEFFICIENTS}
+
+
+def two_column_range(aero: StrapOnAero, beta_of: Callable[[float], float]
+                     ) -> tuple[float, float]:
+    """Sideslip range [rad] of the two-column fit: its ``fitted_range_deg``, else
+    the span of the two test sideslips."""
+    fb = aero.free_body.two_column_fit
+    if fb is not None and fb.fitted_range_deg is not None:
+        lo, hi = (math.radians(v) for v in fb.fitted_range_deg)
+        return lo, hi
+    lo, hi = sorted(beta_of(tp.incidence_deg) for tp in aero.tests)
+    return lo, hi
 
 
 def free_body_form(aero: StrapOnAero, surface, mach: float, make: Make,
@@ -97,7 +109,7 @@ def free_body_form(aero: StrapOnAero, surface, mach: float, make: Make,
         assert isinstance(fb, TwoColumnFit)
         slopes = two_column_slopes(aero, beta_of)
         coef = {c: (fb.intercept.get(c, 0.0), slopes[c]) for c in COEFFICIENTS}
-        lo, hi = sorted(beta_of(tp.incidence_deg) for tp in aero.tests)
+        lo, hi = two_column_range(aero, beta_of)
     syms = {c: (make(f"free_body.{c}.intercept", a, "-"), make(f"free_body.{c}.slope", b, "1/rad"))
             for c, (a, b) in coef.items()}
     return LinearForm(a_S=syms["C_S"][0], b_S=syms["C_S"][1], a_YM=syms["C_YM"][0],
