@@ -1,11 +1,13 @@
 """The paper's findings, checked from the runs (nominal and 25 % adverse).
 
-They hold for the earlier two-column calibration (NOT the paper's method:
-``problems/verification/two_column.yaml``), which is what these tests run, as
-checks of the study machinery. With the paper's own procedure and the
-estimated free-body data (``problems/paper_4deg.yaml``) the nominal run
-collides; ``results/paper_4deg/critical_slope`` has that verdict and the
-free-body slope at which it turns.
+These tests run ``problems/verification/two_column.yaml`` (the inferred
+reading with its linear fit ending at the test data's edge), as checks of
+the study machinery. The paper file itself (``problems/paper_4deg.yaml``,
+the inferred reading, linear to 12 deg) is collision-free nominal and
+adverse; with the estimated free-body data
+(``problems/paper_4deg_estimate.yaml``) the nominal run collides;
+``results/paper_4deg/critical_slope`` has the free-body slope at which the
+verdict turns.
 """
 
 from __future__ import annotations

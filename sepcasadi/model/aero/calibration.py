@@ -5,7 +5,9 @@ aerodynamics for a 1.2-deg initial angle of incidence, the aerodynamic
 interference field for this configuration has been generated for zero gap
 using the Eqs. (9) and (10)": ``C_I(0) = C_test(1.2 deg) - C_F(beta(1.2 deg))``.
 Every other Table 1 column is a check of the model (the paper's Fig. 5),
-never calibration data.
+never calibration data, except under the inferred reading
+(``two_column_fit``), whose slopes are fitted through it: its role is then
+``fitted`` and no independent check is left.
 """
 
 from __future__ import annotations
