@@ -105,8 +105,12 @@ COMMANDS: dict[str, Command] = {
                "towards its adverse side, chosen by the sign of its AD derivative on the "
                "clearance metric. Needs forces.aero: true. Writes summary.json (the adverse "
                "case at top level, the nominal under 'nominal', the multipliers and the "
-               "paper's findings), trajectory_nominal.csv, trajectory_adverse.csv and "
-               "fig06-fig11 (the paper's Figs. 6-11) plus attitude_adverse.png.",
+               "paper's findings, the aero reading used and the assumption ledger), "
+               "assumptions.json (the hazard metric, nominal and adverse, under each "
+               "assumption the paper leaves open and its alternative), "
+               "trajectory_nominal.csv, trajectory_adverse.csv, fig03-fig05 (free body and "
+               "the Table 1 check) and fig06-fig11 (the paper's Figs. 6-11) plus "
+               "attitude_adverse.png.",
         run="sepcasadi.studies.paper:run_paper_study",
         write="sepcasadi.report.paper:write_paper",
         console="sepcasadi.report.paper:console_paper"),

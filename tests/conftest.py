@@ -29,5 +29,12 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
 
 @pytest.fixture(scope="session")
 def paper_problem() -> Problem:
-    """The paper's 4-deg configuration."""
+    """The paper's 4-deg configuration (its inferred aero reading)."""
     return load_problem(PROBLEMS / "paper_4deg.yaml")
+
+
+@pytest.fixture(scope="session")
+def estimate_problem() -> Problem:
+    """The paper's 4-deg configuration with the estimate aero reading (its
+    nominal run collides: the windward strap-on noses into the core's nozzle)."""
+    return load_problem(PROBLEMS / "paper_4deg_estimate.yaml")

@@ -66,7 +66,8 @@ as fixed in the strap-on's axes; ``x_S = (1, 0, 0)``):
   ``C_S = k_SF C_SF + k_SI I0 g(d)`` (``g = exp(-max(d, 0)/l)`` or
   ``1 / (1 + max(d, 0)/l)^2``), ``C_YM`` likewise,
   ``C_A = k_A (C_Af + (C_A0 - C_Af) exp(-max(dx, 0) / l_A))``;
-  ``q = q_inf |u_S|^2 / V^2``; force ``q S (-C_A x_S + C_S e)``, moment
+  ``q = q_inf |u_S|^2 / V^2`` (or ``q_inf`` and ``|u_S| = V`` with
+  ``dynamic_pressure_model: constant``); force ``q S (-C_A x_S + C_S e)``, moment
   ``q S l C_YM (x_S x e) + (x_ref, 0, 0) x F + q S l C_mq l / (2|u_S|) w_perp``.
 """
 

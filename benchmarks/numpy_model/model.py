@@ -150,8 +150,12 @@ class NumpyModel:
                                   math.sin(al) * math.cos(b)])
             return math.atan2(float(u @ e), float(u[0]))
 
+        tc = cfg.free_body.two_column_fit
         if cfg.free_body.form == "linear":
             edges = tuple(math.radians(v) for v in cfg.free_body.linear.fitted_range_deg)
+        elif (cfg.free_body.form == "two_column_fit" and tc is not None
+              and tc.fitted_range_deg is not None):
+            edges = tuple(math.radians(v) for v in tc.fitted_range_deg)
         else:
             edges = tuple(sorted(beta_at(tp.incidence_deg) for tp in cfg.tests))
         return AeroNp(
@@ -171,6 +175,7 @@ class NumpyModel:
             C_mq=r.scalar(f"{ap}.damping.C_mq"),
             k={m: r.scalar(f"{ap}.multipliers.{m}")
                for m in ("C_SF", "C_SI", "C_YMF", "C_YMI", "C_A")},
+            constant_q=env.dynamic_pressure_model == "constant",
         )
 
     # -- numerics -------------------------------------------------------------
@@ -224,6 +229,8 @@ class NumpyModel:
         C_A = k["C_A"] * (ae.C_A_free + (ae.C_A_zero_gap - ae.C_A_free)
                           * math.exp(-max(dx, 0.0) / ae.axial_decay_length))
         speed = float(np.linalg.norm(u_S))
+        if ae.constant_q:  # Table 2's q and speed throughout
+            speed = ae.speed_inf
         qS = ae.q_inf * speed**2 / ae.speed_inf**2 * ae.area
         force_S = qS * (C_S * e - C_A * X_S)
         moment_S = (qS * ae.reference_length * C_YM * cross(X_S, e)

@@ -59,6 +59,7 @@ class AeroNp:
     axial_decay_length: float
     C_mq: float
     k: dict[str, float]
+    constant_q: bool = False  # environment.dynamic_pressure_model: constant
 
 
 def _free_body(ae: AeroNp, beta: float) -> tuple[float, float]:
@@ -82,8 +83,10 @@ def _free_body(ae: AeroNp, beta: float) -> tuple[float, float]:
         out = a + b * beta
     else:
         e = hi if beta > hi else lo
-        h = 1e-7
-        tangent = (crossflow(e + h) - crossflow(e - h)) / (2 * h)
+        # d/db of sin(b) |sin(b)| is 2 |sin(b)| cos(b) (a central difference here
+        # carried ~1e-9 of rounding into the join at 12 deg)
+        dn = fb["crossflow_coefficient"] * 2.0 * abs(math.sin(e)) * math.cos(e)
+        tangent = np.array([-dn, -dn * (fb["crossflow_cp_x"] - xr) / lref])
         out = (a + b * e + b * (math.sin(2 * beta) - math.sin(2 * e)) / (2 * math.cos(2 * e))
                + crossflow(beta) - crossflow(e) - tangent * (beta - e))
     return float(out[0]), float(out[1])

@@ -1,7 +1,8 @@
-# Worst-case test problem: the paper's configuration over a short run, with a
+# Worst-case test problem: the paper's configuration (estimate reading, whose
+# windward strap-on closes on the core) over a short run, with a
 # small uncertainty box (four entries, 16 corners) so the worst-case study
 # runs in seconds. Used by tests/studies/test_worst_case.py.
-base: ../paper_4deg.yaml
+base: ../paper_4deg_estimate.yaml
 name: worst_case_short
 description: >-
   Paper configuration, 0.6 s run, clearance metric over [0.4, 0.6] s; box of

@@ -7,6 +7,7 @@ names) and labelled the adverse case "25 %" whatever the problem's fraction.
 from __future__ import annotations
 
 import csv
+import json
 
 import numpy as np
 import pytest
@@ -47,14 +48,17 @@ def test_heuristic_runs_on_renamed_strapons(renamed_heuristic):
 
 
 def test_heuristic_writes_figs_3_to_5_and_the_table1_check(renamed_heuristic):
-    """The calibration column is reproduced to rounding; the other column is a check."""
+    """The calibration column is reproduced to rounding; the other column is
+    fitted (the inferred reading of paper_4deg.yaml), and the summary says so."""
     _, out = renamed_heuristic
     s = summary(out)
     for fig in ("fig03_free_body_side_force.png", "fig04_free_body_yawing_moment.png",
                 "fig05_aero_model.png"):
         assert (out / fig).stat().st_size > 0
     roles = {r["role"] for r in s["table1_check"]}
-    assert roles == {"calibration", "check"}
+    assert roles == {"calibration", "fitted"}
+    assert s["aero_reading"] == s["findings"]["aero_reading"] == "inferred (two-column)"
+    assert s["findings"]["table1_check_independent"] is False
     for row in s["table1_check"]:
         if row["role"] == "calibration":
             assert abs(row["difference"]) < 5e-4
@@ -130,3 +134,23 @@ def test_worst_case_on_three_renamed_strapons(capsys, tmp_path):
     s = summary(out)
     assert set(s["bodies"]) == {"w1", "l2", "t3"}
     assert lines[0].startswith("worst case: ") and lines[-1] == f"-> {out}/summary.json"
+
+
+def test_heuristic_ledger_names_the_renamed_strapons(renamed_heuristic):
+    """assumptions.json and the summary's table: every entry, both choices, and
+    the hazard metric of each renamed strap-on under each."""
+    _, out = renamed_heuristic
+    s = summary(out)
+    ledger = json.loads((out / "assumptions.json").read_text())
+    assert ledger["table"] == s["assumptions"]
+    names = [r["assumption"] for r in s["assumptions"] if r["role"] == "file"]
+    assert names == ["nozzle geometry", "dynamic pressure", "rate damping", "large-angle join"]
+    for row in s["assumptions"]:
+        if row["choice"] is None:
+            continue
+        for case in ("nominal", "adverse"):
+            assert set(row[case]["bodies"]) == {"alpha", "bravo_2"}
+            assert row[case]["min_clearance_m"] == min(
+                b["min_clearance_m"] for b in row[case]["bodies"].values())
+    file_rows = [r for r in s["assumptions"] if r["role"] == "file"]
+    assert file_rows[0]["adverse"]["min_clearance_m"] == s["min_clearance_m"]

@@ -71,6 +71,7 @@ VARIANT = [
     "strapons.windward.inertia_B=[[450.0, 5.0, 3.0], [5.0, 16900.0, 50.0],"
     " [3.0, 50.0, 16850.0]]",
     "simulation.contact_smoothing=0.005",
+    "environment.dynamic_pressure_model=constant",
 ]
 
 
@@ -81,8 +82,8 @@ TUMBLING = ["strapons.leeward.tail_off.yawing_moment=30000.0"]
 
 @pytest.fixture(scope="module")
 def tumbling():
-    """The paper case with a strap-on that tumbles past 90 deg of pitch."""
-    problem = load_problem(PROBLEMS / "paper_4deg.yaml", TUMBLING)
+    """The paper case (estimate reading) with a strap-on that tumbles past 90 deg of pitch."""
+    problem = load_problem(PROBLEMS / "paper_4deg_estimate.yaml", TUMBLING)
     model = build_model(problem)
     return problem, model, nm.NumpyModel.from_model(problem, model)
 

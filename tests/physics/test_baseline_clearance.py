@@ -58,10 +58,10 @@ def _pushed_in(x0: np.ndarray, n_body: int, seed: int, n: int = 60) -> np.ndarra
     return X
 
 
-def test_trajectory_clearances_agree(paper_problem):
-    model = build_model(paper_problem)
-    traj = simulate(model, model.params.nominal(), paper_problem.simulation)
-    ref = _assert_agree(paper_problem, model, traj.x)
+def test_trajectory_clearances_agree(estimate_problem):
+    model = build_model(estimate_problem)
+    traj = simulate(model, model.params.nominal(), estimate_problem.simulation)
+    ref = _assert_agree(estimate_problem, model, traj.x)
     c = ref[("windward", "core")]
     assert c.min() < -0.2 < 0.5 < c.max()  # the windward strap-on noses into the nozzle
 

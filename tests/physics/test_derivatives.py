@@ -114,6 +114,6 @@ def test_df_dp_matches_central_differences(model, point):
     names = model.params.names
     for name in ("strapons.windward.mass", "strapons.windward.inertia_B[1,1]",
                  "strapons.windward.springs.0.stiffness",
-                 "strapons.windward.aero.free_body.nose_cp_x", "core.thrust.force_B[0]",
+                 "strapons.windward.aero.free_body.C_YM.slope", "core.thrust.force_B[0]",
                  "environment.dynamic_pressure"):
         assert np.abs(jp[:, names.index(name)]).max() > 0, name

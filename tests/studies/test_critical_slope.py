@@ -21,7 +21,7 @@ from sepcasadi.studies.critical_slope import (
 from tests.conftest import PROBLEMS
 from tests.helpers import pitch_quaternion
 
-PAPER = PROBLEMS / "paper_4deg.yaml"
+PAPER = PROBLEMS / "paper_4deg_estimate.yaml"  # the estimate reading
 
 
 def _free_body_slope(model, p, strapon: str, part: str) -> float:
@@ -45,11 +45,11 @@ def _free_body_slope(model, p, strapon: str, part: str) -> float:
 
 @pytest.mark.parametrize(("coefficient", "part", "slope"),
                          [("C_YM", "C_YMF", -3.3), ("C_S", "C_SF", -1.1), ("C_S", "C_SF", 0.7)])
-def test_with_slope_sets_the_model_slope(paper_problem, coefficient, part, slope):
-    model = build_model(paper_problem)
+def test_with_slope_sets_the_model_slope(estimate_problem, coefficient, part, slope):
+    model = build_model(estimate_problem)
     p0 = model.params.nominal()
     other = "C_SF" if part == "C_YMF" else "C_YMF"
-    p = with_slope(model, p0, paper_problem, coefficient, slope)
+    p = with_slope(model, p0, estimate_problem, coefficient, slope)
     for s in model.strapon_names:
         assert _free_body_slope(model, p, s, part) == pytest.approx(slope, rel=1e-4)
         # the other coefficient's slope is left as it was
@@ -57,9 +57,9 @@ def test_with_slope_sets_the_model_slope(paper_problem, coefficient, part, slope
             _free_body_slope(model, p0, s, other), rel=1e-4, abs=1e-6)
 
 
-def test_metric_is_the_clearance_after_release(paper_problem):
-    model = build_model(paper_problem)
-    traj = simulate(model, model.params.nominal(), paper_problem.simulation)
+def test_metric_is_the_clearance_after_release(estimate_problem):
+    model = build_model(estimate_problem)
+    traj = simulate(model, model.params.nominal(), estimate_problem.simulation)
     metric = clearance_metric(traj)
     c = traj[names.clearance("windward")]
     # the windward collision is after release, before it is clear; the hazard metric refines
@@ -68,10 +68,10 @@ def test_metric_is_the_clearance_after_release(paper_problem):
     assert metric < traj[names.clearance("windward")][0]  # not the t = 0 gap
 
 
-def test_paper_directions_follow_its_example(paper_problem):
+def test_paper_directions_follow_its_example(estimate_problem):
     """Paper: leeward free-body side force favourable (reduced), windward adverse
     (increased)."""
-    model = build_model(paper_problem)
+    model = build_model(estimate_problem)
     d = paper_adverse_directions(model, model.params.nominal())
     assert d["strapons.leeward.aero.multipliers.C_SF"]["direction"] == -1
     assert d["strapons.windward.aero.multipliers.C_SF"]["direction"] == 1
@@ -84,17 +84,17 @@ def test_paper_directions_follow_its_example(paper_problem):
     assert agree["strapons.windward.aero.multipliers.C_A"] is None
 
 
-def test_critical_slope_separates_collision_from_clearance(paper_problem):
+def test_critical_slope_separates_collision_from_clearance(estimate_problem):
     """At the critical slope +- 2 tolerances the verdict flips (nominal case)."""
     opts = CriticalSlopeOptions(n_sweep=5, tolerance=0.05, yawing_moment_range=(-12.0, 4.0),
                                 side_force_range=(-4.0, 2.0))
-    result = run_critical_slope(paper_problem, opts)
+    result = run_critical_slope(estimate_problem, opts)
     crit = result.sweeps["C_YM"].critical["nominal"]
     assert crit is not None
-    model = build_model(paper_problem)
+    model = build_model(estimate_problem)
     p0 = model.params.nominal()
-    below = simulate(model, with_slope(model, p0, paper_problem, "C_YM", crit - 0.1),
-                     paper_problem.simulation)
-    above = simulate(model, with_slope(model, p0, paper_problem, "C_YM", crit + 0.1),
-                     paper_problem.simulation)
+    below = simulate(model, with_slope(model, p0, estimate_problem, "C_YM", crit - 0.1),
+                     estimate_problem.simulation)
+    above = simulate(model, with_slope(model, p0, estimate_problem, "C_YM", crit + 0.1),
+                     estimate_problem.simulation)
     assert clearance_metric(below) < 0.0 < clearance_metric(above)

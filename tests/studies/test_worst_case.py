@@ -215,8 +215,10 @@ def test_screening_starts_at_the_linearised_worst_corner():
 
 def test_monotone_multiplier_worst_case_is_its_adverse_bound(paper_problem):
     """One multiplier, windward C_SI: more interference pushes the strap-on away, so the
-    worst case is its lower bound; the NLP must find it from nominal."""
-    problem = load_problem(PROBLEMS / "paper_4deg.yaml", [
+    worst case is its lower bound; the NLP must find it from nominal. The estimate
+    reading: its windward minimum comes after release, where the aero acts (with the
+    inferred reading both minima sit at release, where no multiplier matters)."""
+    problem = load_problem(PROBLEMS / "paper_4deg_estimate.yaml", [
         "uncertainty.aero=false",
         "uncertainty.parameters=[{parameter: strapons.windward.aero.multipliers.C_SI, "
         "low: 0.6, high: 1.3}]",
