@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from sepcasadi.errors import CompileError, NumericalFailure, ProblemError
+from sepcasadi.problem.aero import aero_reading
 from sepcasadi.problem.loader import load_problem, parse_yaml
 from sepcasadi.problem.schema import Problem
 from sepcasadi.report.console import clearance_lines, verdict, warning_lines
@@ -330,6 +331,7 @@ def _run(args: argparse.Namespace, start: float) -> tuple[Path, list[str], bool,
             head = {"command": args.command, "problem": str(args.problem),
                     "version": __version__, "elapsed_s": time.perf_counter() - start,
                     "overrides": overrides_applied(overrides)}
+            entries = with_reading(entries, problem)
             write_json(staging / "summary.json", {**head, **entries})
     except ProblemError as exc:
         raise ProblemError(_located(str(exc), args.problem)) from None
@@ -337,6 +339,14 @@ def _run(args: argparse.Namespace, start: float) -> tuple[Path, list[str], bool,
         lines = _fallback_console(args.command, problem.name, entries)
     failed = COMMANDS[args.command].failed
     return out, [*lines, f"-> {out}/summary.json"], cut, failed(entries) if failed else None
+
+
+def with_reading(entries: dict[str, Any], problem: Problem) -> dict[str, Any]:
+    """The summary entries with the aero reading in their ``definitions`` (every command)."""
+    reading = aero_reading({n: s.aero.free_body for n, s in problem.strapons.items()
+                            if s.aero is not None})
+    return {**entries, "definitions": {**entries.get("definitions", {}),
+                                       "aero_reading": reading}}
 
 
 def _located(message: str, path: Path) -> str:

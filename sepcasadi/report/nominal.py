@@ -6,6 +6,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from sepcasadi.problem.aero import aero_reading
 from sepcasadi.problem.schema import Problem
 from sepcasadi.report import figures
 from sepcasadi.report.console import clearance_lines, verdict, warning_lines
@@ -78,5 +79,9 @@ def write_nominal(result: NominalResult, folder: Path) -> dict[str, Any]:
 def console_nominal(result: NominalResult) -> list[str]:
     """The answer: the verdict, each strap-on's clearance metric and the warnings."""
     head = headline_entries(result.hazard, result.clearance)
-    return [f"simulate {result.problem.name}: {verdict(head)}",
-            *clearance_lines(head), *warning_lines(result.warnings)]
+    problem = result.problem
+    reading = [] if not problem.forces.aero else [
+        "  aero reading: " + aero_reading({n: s.aero.free_body for n, s in
+                                           problem.strapons.items() if s.aero is not None})]
+    return [f"simulate {problem.name}: {verdict(head)}", *clearance_lines(head), *reading,
+            *warning_lines(result.warnings)]

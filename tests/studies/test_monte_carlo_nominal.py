@@ -1,6 +1,6 @@
 """A one-sample Monte Carlo at the nominal gives the accurate path's one verdict.
 
-On ``paper_4deg.yaml`` the nominal windward strap-on hits the core at 0.83 s
+On ``paper_4deg_estimate.yaml`` (the estimate reading) the nominal windward strap-on hits the core at 0.83 s
 and the leeward one touches the windward one at 1.27 s after both are clear
 (hazard_metric on ``simulate``, the reference here). Every sample of the run
 is drawn at the nominal (the dispersion plan patched), so the whole study
@@ -23,7 +23,7 @@ from sepcasadi.studies.monte_carlo_batch import BATCH_SETTINGS
 from sepcasadi.studies.monte_carlo_check import TOLERANCE_M, reference_simulation
 from tests.conftest import PROBLEMS
 
-PAPER = PROBLEMS / "paper_4deg.yaml"
+PAPER = PROBLEMS / "paper_4deg_estimate.yaml"
 
 
 def _at_nominal(monkeypatch: pytest.MonkeyPatch, model) -> None:

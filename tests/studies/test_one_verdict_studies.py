@@ -31,10 +31,9 @@ from sepcasadi.studies.worst_case_checks import study_status
 from tests.conftest import PROBLEMS
 
 PAPER_1P2 = PROBLEMS / "paper_1p2deg.yaml"
-# A problem whose nominal case collides. Today paper_4deg.yaml takes the finless estimate
-# reading, which collides at nominal; when that reading moves to paper_4deg_estimate.yaml,
-# switch this one path.
-NOMINAL_COLLIDES = PROBLEMS / "paper_4deg.yaml"
+# A problem whose nominal case collides: the paper's configuration on the finless
+# geometric estimate of the free bodies.
+NOMINAL_COLLIDES = PROBLEMS / "paper_4deg_estimate.yaml"
 FAILURE = ["analysis.pair_contact=failure"]
 
 
