@@ -73,7 +73,7 @@ def write_paper(result: PaperResult, folder: Path) -> dict[str, Any]:
         "aero_fraction": result.fraction,
         "aero_reading": result.reading,
         "analysis_window_s": list(result.window_s),
-        "window_min_clearance_m": {k: dict(v) for k, v in result.metric.items()},
+        "window_min_clearance_m": {k: dict(v) for k, v in result.window_min_clearance_m.items()},
         "heuristic_multipliers": result.case.as_dict(),
         "heuristic_rule": result.case.rule,
         "adverse_directions": [dict(r) for r in result.directions],
@@ -94,7 +94,7 @@ def console_paper(result: PaperResult) -> list[str]:
         summary = _headline(result, key)
         lines.append(f"  {label}: {verdict(summary)}")
         for name, body in summary["bodies"].items():
-            window = result.metric[key][name]
+            window = result.window_min_clearance_m[key][name]
             lines.append(f"    {body_line(name, body)}; min over {t0:g}-{t1:g} s "
                          f"{window:.4f} m")
     slow = result.findings["slowest_gap_build_up"]

@@ -45,7 +45,7 @@ from sepcasadi.studies.heuristic import HeuristicCase, heuristic_case
 from sepcasadi.studies.nominal import beta_limits
 
 NOMINAL = "nominal"
-ADVERSE = "adverse"  # key of the adverse case in ``PaperResult.metric``
+ADVERSE = "adverse"  # key of the adverse case in ``PaperResult.hazard``
 
 
 def adverse_label(fraction: float) -> str:
@@ -75,7 +75,7 @@ class PaperResult:
     adverse: Trajectory
     case: HeuristicCase
     window_s: tuple[float, float]
-    metric: Mapping[str, Mapping[str, float]]  # case -> strap-on -> min clearance in window
+    window_min_clearance_m: Mapping[str, Mapping[str, float]]  # case -> strap-on -> min in window
     hazard: Mapping[str, HazardMetric]  # case -> the headline metric of its run
     clearance: Mapping[str, Mapping[str, Any]]  # case -> whole-run minima (clearance_summary)
     findings: Mapping[str, Any]
@@ -89,6 +89,12 @@ class PaperResult:
     def label(self) -> str:
         """Display label of the adverse case."""
         return adverse_label(self.fraction)
+
+    @property
+    def metric(self) -> dict[str, dict[str, float]]:
+        """Case -> strap-on -> the headline hazard metric, ``min_clearance_m`` [m]."""
+        return {case: {b.name: b.min_clearance_m for b in h.bodies}
+                for case, h in self.hazard.items()}
 
 
 def strapon_window_metric(traj: Trajectory, window: tuple[float, float]) -> dict[str, float]:
@@ -147,7 +153,8 @@ def run_paper_study(problem: Problem, options: PaperOptions | None = None,
     return PaperResult(
         problem=problem, fraction=fraction, nominal=runs[NOMINAL], adverse=runs[ADVERSE],
         case=case, window_s=tuple(window),
-        metric={k: strapon_window_metric(t, window) for k, t in runs.items()}, hazard=hazard,
+        window_min_clearance_m={k: strapon_window_metric(t, window) for k, t in runs.items()},
+        hazard=hazard,
         clearance={k: clearance_summary(t) for k, t in runs.items()},
         findings={**findings_of(runs[NOMINAL], runs[ADVERSE], window, hazard),
                   **reading_findings(problem, reading)},

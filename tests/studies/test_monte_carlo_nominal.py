@@ -1,7 +1,8 @@
 """A one-sample Monte Carlo at the nominal gives the accurate path's one verdict.
 
-On ``paper_4deg_estimate.yaml`` (the estimate reading) the nominal windward strap-on hits the core at 0.83 s
-and the leeward one touches the windward one at 1.27 s after both are clear
+On ``paper_4deg_estimate.yaml`` (the estimate reading) the nominal windward
+strap-on hits the core at 0.83 s and the leeward one touches the windward one
+at 1.27 s after both are clear
 (hazard_metric on ``simulate``, the reference here). Every sample of the run
 is drawn at the nominal (the dispersion plan patched), so the whole study
 (evaluation, verdict, statistics) runs on a case with a known answer.

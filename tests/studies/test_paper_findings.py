@@ -42,14 +42,16 @@ def test_nominal_separation_collision_free(study):
 
 def test_windward_gap_builds_up_more_slowly_than_leeward(study):
     assert findings(study)["windward_slower_than_leeward_nominal"]
-    assert study.metric["nominal"]["windward"] < study.metric["nominal"]["leeward"]
+    window = study.window_min_clearance_m
+    assert window["nominal"]["windward"] < window["nominal"]["leeward"]
 
 
 def test_adverse_case_slows_windward_and_stays_collision_free(study):
     f = findings(study)
     assert f["windward_slower_under_adverse"]
     assert f["adverse_collision_free"]
-    assert study.metric[ADVERSE]["windward"] < study.metric["nominal"]["windward"]
+    window = study.window_min_clearance_m
+    assert window[ADVERSE]["windward"] < window["nominal"]["windward"]
 
 
 def test_heuristic_corner_is_on_the_box(study):
@@ -79,3 +81,10 @@ def test_metric_gradient_matches_central_differences():
         fd = (ev.metric_gradient(metric, theta + e)[0].value
               - ev.metric_gradient(metric, theta - e)[0].value) / (2 * h)
         assert grad[j] == pytest.approx(fd, rel=1e-5, abs=1e-9)
+
+
+def test_metric_is_the_hazard_metric(study):
+    """``metric`` is the headline (hazard) metric, not the window minimum."""
+    for case, h in study.hazard.items():
+        for b in h.bodies:
+            assert study.metric[case][b.name] == b.min_clearance_m
