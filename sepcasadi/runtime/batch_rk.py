@@ -30,7 +30,7 @@ import casadi as ca
 import numpy as np
 
 from sepcasadi.model.model import Model
-from sepcasadi.runtime.compiled import require_compiler
+from sepcasadi.runtime.compiled import inline_min_max, require_compiler
 from sepcasadi.runtime.compiler import FAST_OPT, LARGE_OPT, cached_library
 from sepcasadi.runtime.hermite import hermite_state
 
@@ -141,6 +141,9 @@ def compiled_many(funs: Sequence[ca.Function], stem: str,
                   large: bool = False) -> dict[str, ca.Function]:
     """Several Functions (distinct names) in one compiled library, by name.
 
+    CasADi's fmin/fmax helpers are written as selections
+    (:func:`~sepcasadi.runtime.compiled.inline_min_max`; the same values).
+
     Raises
     ------
     CompileError
@@ -149,8 +152,9 @@ def compiled_many(funs: Sequence[ca.Function], stem: str,
     gen = ca.CodeGenerator(f"{stem}.c")
     for fun in funs:
         gen.add(fun)
+    text = inline_min_max(gen.dump(), required=False)  # as the output map's (see there)
     lib, _ = cached_library(require_compiler(), stem,
-                            {f"{stem}.c": (gen.dump(), LARGE_OPT if large else FAST_OPT)})
+                            {f"{stem}.c": (text, LARGE_OPT if large else FAST_OPT)})
     return {f.name(): ca.external(f.name(), str(lib)) for f in funs}
 
 

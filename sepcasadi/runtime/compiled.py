@@ -38,9 +38,11 @@ end time). Outputs (:func:`compiled_outputs`): chosen rows of the model's
 outputs ``(t, x, p) -> y[rows]`` with forward and reverse derivatives. The
 output map (:func:`compiled_output_map`): every output at all ``n`` grid
 times in one C call, values only, what ``simulate`` evaluates; its source
-has CasADi's ``fmin``/``fmax`` helpers written as selections (gcc otherwise
-calls the C library ~2,000 times a time point), and the point function's
-common subexpressions merged (:func:`casadi.cse`), both with the same values.
+has CasADi's ``fmin``/``fmax`` helpers written as selections
+(:func:`inline_min_max`: gcc otherwise calls the C library ~2,000 times a
+time point; the Monte Carlo kernels of :mod:`~sepcasadi.runtime.batch_rk`
+get the same), and the point function's common subexpressions merged
+(:func:`casadi.cse`), both with the same values.
 
 Cache. Libraries are built and cached by
 :func:`~sepcasadi.runtime.compiler.cached_library` (keyed by the C sources).
@@ -137,18 +139,31 @@ _INLINE_MIN_MAX = (("return fmin(x, y);", "return (y != y || x < y) ? x : y;"),
                    ("return fmax(x, y);", "return (y != y || x > y) ? x : y;"))
 
 
+def inline_min_max(text: str, required: bool = True) -> str:
+    """Generated C ``text`` with CasADi's fmin/fmax helpers written as selections.
+
+    ``required``: raise if a helper is missing (CasADi's text changed); else
+    only the helpers present are replaced (a source may use neither).
+
+    Raises
+    ------
+    CompileError
+        ``required`` and the text lacks a helper's expected body.
+    """
+    for old, new in _INLINE_MIN_MAX:
+        if old not in text and required:
+            raise CompileError(f"generated C has no {old!r}: CasADi's helpers changed")
+        text = text.replace(old, new)
+    return text
+
+
 def output_map_sources(fun: ca.Function) -> dict[str, tuple[str, str]]:
     """C source of a mapped outputs Function (values only), fmin/fmax inlined.
 
-    -O1: with the selections inlined -O2 measured no faster (4.4 ms both)
-    and compiles 35 % slower.
+    -O2 (issue 18: with ``-fno-semantic-interposition`` the helpers inline
+    and -O2 is faster than -O1; ``benchmarks/bench_flags.py``).
     """
-    text = _dump([fun], "output_map.c")
-    for old, new in _INLINE_MIN_MAX:
-        if old not in text:
-            raise CompileError(f"generated C has no {old!r}: CasADi's helpers changed")
-        text = text.replace(old, new)
-    return {"output_map.c": (text, LARGE_OPT)}
+    return {"output_map.c": (inline_min_max(_dump([fun], "output_map.c")), FAST_OPT)}
 
 
 def _dump(fns: list[ca.Function], name: str) -> str:

@@ -4,10 +4,14 @@ The compiler is ``$CC`` (default ``cc``), or the one named by the caller; a
 name that resolves to no executable means "no compiler" (:func:`find_compiler`
 returns None) and callers write sources without checking them.
 
-Flags. Every object is compiled with ``-fPIC -std=c99 -ffp-contract=off`` plus
-an optimisation level: ``-ffp-contract=off`` forbids fused multiply-adds, so
-the compiled code rounds exactly as CasADi's virtual machine does and the two
-agree to the last bit on this machine. Large sources (above
+Flags. Every object is compiled with ``-fPIC -fno-semantic-interposition
+-std=c99 -ffp-contract=off`` plus an optimisation level: ``-ffp-contract=off``
+forbids fused multiply-adds, so the compiled code rounds exactly as CasADi's
+virtual machine does and the two agree to the last bit on this machine;
+``-fno-semantic-interposition`` lets a library call (and inline) its own
+CasADi helpers (``casadi_sq``, ``casadi_fmin``, ...) directly instead of
+through the PLT (about 3,400 calls per clearance time point; the same
+results, measured in ``benchmarks/bench_flags.py``). Large sources (above
 ``LARGE_SOURCE_BYTES``: Jacobians, outputs, the trajectory) get ``-O1``:
 ``-O2`` doubles or triples their compile time (jac_f_p: 10 s -> 28 s) for no
 measured run-time gain; the right-hand side and the step get ``-O2``.
@@ -50,7 +54,8 @@ from pathlib import Path
 
 from sepcasadi.errors import CompileError, ProblemError
 
-BASE_FLAGS: tuple[str, ...] = ("-fPIC", "-std=c99", "-ffp-contract=off")
+BASE_FLAGS: tuple[str, ...] = ("-fPIC", "-fno-semantic-interposition", "-std=c99",
+                               "-ffp-contract=off")
 FAST_OPT = "-O2"
 LARGE_OPT = "-O1"
 LARGE_SOURCE_BYTES = 200_000  # C sources above this size get LARGE_OPT
@@ -76,8 +81,9 @@ class Compiler:
     version: str
 
     def flags(self, opt: str) -> list[str]:
-        """Full flag list for optimisation level ``opt``."""
-        return [opt, *BASE_FLAGS]
+        """Full flag list for ``opt`` (an optimisation level, or several flags
+        separated by spaces, e.g. ``"-O3 -march=native"``)."""
+        return [*opt.split(), *BASE_FLAGS]
 
 
 def requested_compiler(name: str | None = None) -> str:
