@@ -134,9 +134,10 @@ def output_map_function(model: Model, n: int) -> ca.Function:
 
 
 #: C99 fmin/fmax, which gcc calls as library functions (~2,000 calls a time on the paper
-#: problem), written as selections with the same results (NaN operands included)
-_INLINE_MIN_MAX = (("return fmin(x, y);", "return (y != y || x < y) ? x : y;"),
-                   ("return fmax(x, y);", "return (y != y || x > y) ? x : y;"))
+#: problem), written as selections with the same results (NaN operands included); ``|``
+#: not ``||``: no short circuit, so no branch, and loops over samples vectorise
+_INLINE_MIN_MAX = (("return fmin(x, y);", "return ((y != y) | (x < y)) ? x : y;"),
+                   ("return fmax(x, y);", "return ((y != y) | (x > y)) ? x : y;"))
 
 
 def inline_min_max(text: str, required: bool = True) -> str:

@@ -62,6 +62,7 @@ from sepcasadi.runtime.batch_rk import (
     rk_batch,
     rk_grid,
 )
+from sepcasadi.runtime.batch_simd import LaneBatch, lane_batch
 from sepcasadi.runtime.hazard import HazardEvaluator, _label
 from sepcasadi.studies.monte_carlo_refine import (
     K_USED,
@@ -117,7 +118,7 @@ class ChunkMetric:
 class _Chunk:
     """States of one chunk on the grid, and rows between its samples (vectorised)."""
 
-    def __init__(self, batch: RKBatch, P: np.ndarray,
+    def __init__(self, batch: RKBatch | LaneBatch, P: np.ndarray,
                  maps: dict[tuple[int, int], ca.Function]) -> None:
         self.b, self.P = batch, P
         self.X, self.F, self.L, self.H = batch.run(P)
@@ -144,10 +145,11 @@ class _Chunk:
 @dataclass(frozen=True)
 class _RKSettings:
     grid: FastGrid
+    kernels: str
 
     def as_dict(self) -> dict:
         g = self.grid
-        return {"method": "rk4 fixed step", "h_s": g.h,
+        return {"method": "rk4 fixed step", "kernels": self.kernels, "h_s": g.h,
                 "pieces_s": [list(p) for p in g.pieces], "h_clearance_s": g.h_heavy,
                 "release_window_s": list(g.release_window)}
 
@@ -170,7 +172,7 @@ class FastRunner:
     """Chunks of parameter vectors -> :class:`ChunkMetric` (built once per process)."""
 
     model: Model
-    batch: RKBatch
+    batch: RKBatch | LaneBatch
     strapons: tuple[StraponBlocks, ...]
     grid_spec: FastGrid
     backend: str = "rk4"
@@ -180,7 +182,10 @@ class FastRunner:
     @property
     def settings(self) -> _RKSettings:
         """What summary.json records of the integration (``integrator``)."""
-        return _RKSettings(self.grid_spec)
+        b = self.batch
+        kernels = (f"{'simd' if b.simd else 'scalar'} lanes x8 ({b.opt})"
+                   if isinstance(b, LaneBatch) else "casadi map")
+        return _RKSettings(self.grid_spec, kernels)
 
     def _strapon(self, ch: _Chunk, sb: StraponBlocks) -> dict[str, np.ndarray]:
         m = len(ch.P)
@@ -235,12 +240,27 @@ def _blocks(model: Model, stem: str, specs: dict[str, list[int]]) -> dict[str, d
     return {name: {k: lib[f"{name}_{k}"] for k in ks} for name in specs}
 
 
+def _batch(model: Model, g: np.ndarray, light: list[int], heavy: list[int],
+           at: np.ndarray, threads: int, lanes: bool) -> RKBatch | LaneBatch:
+    """The lane kernels (8 samples at once; the same numbers) unless ``lanes`` is
+    False or the lane rewriter does not know the model's C; else CasADi's map."""
+    if lanes:
+        try:
+            return lane_batch(model, g, light, heavy, at, np.arange(len(g)), threads)
+        except CompileError:
+            pass
+    return rk_batch(model, g, light, heavy, at, np.arange(len(g)), threads)
+
+
 def fast_runner(model: Model, sim: Simulation, grid: FastGrid = GRID,
-                threads: int = 1) -> FastRunner:
+                threads: int = 1, lanes: bool = True) -> FastRunner:
     """Build and compile (cached) the ``rk4`` runner of ``model``.
 
-    ``threads``: the integration's map over a chunk's samples runs on that
-    many threads (CasADi ``thread`` map; the same numbers as serial).
+    ``threads``: the integration over a chunk's samples runs on that many
+    threads (the same numbers as serial). ``lanes``: integrate with the lane
+    kernels of :mod:`~sepcasadi.runtime.batch_simd` (SIMD over 8 samples
+    where the compiler takes the native flags; the same numbers as
+    CasADi's scalar map, which is the fallback).
 
     Raises
     ------
@@ -260,7 +280,7 @@ def fast_runner(model: Model, sim: Simulation, grid: FastGrid = GRID,
         specs[f"pair{r}"] = [r]
     g, at = grid.times(sim.t_final)
     try:
-        batch = rk_batch(model, g, light, heavy, at, np.arange(len(g)), threads)
+        batch = _batch(model, g, light, heavy, at, threads, lanes)
         blocks = _blocks(model, "rk_blocks", specs)
     except CompileError as exc:
         raise IntegrationError(f"Monte Carlo, rk4 backend: {exc}") from None
