@@ -4,17 +4,23 @@ CasADi emits scalar code (one sample per call) and its ``thread`` map does
 not vectorise. :func:`lane_kernel` takes the body CasADi generates for an SX
 Function (a straight list of assignments ``aNNN=...;``) and wraps it in
 ``#pragma omp simd`` loops over :data:`LANES` samples: input ``i`` entry
-``j`` of lane ``s`` is ``arg[i][j*LANES+s]``, outputs likewise. The body is
-cut into loops of at most :data:`MAX_STATEMENTS` statements (gcc gives up
-vectorising longer loops); a work variable whose value crosses a cut is an
-array over the lanes, every other one a scalar of its loop. The statements
+``j`` of lane ``s`` is ``arg[i][j*LANES+s]``, outputs likewise (no input may
+overlap an output: they are ``restrict``). The body is
+cut into loops of at most :data:`MAX_STATEMENTS` statements (gcc 12 gives up
+on longer ones: measured on the clearances, 5 of 16 loops of 1,200
+statements vectorised, 172 of 186 of 100, 4x faster); a work variable whose
+value crosses a cut is an array over the lanes, loaded into and stored from
+a scalar of each loop (gcc if-converts selections of scalars, not of array
+elements). CasADi's ``&&``/``||`` become ``&``/``|`` of comparisons (no
+branch, the same 0/1), and ``-fno-tree-sink`` stops gcc sinking operands
+into the arms of a selection (which made branches again). The statements
 and their operands are CasADi's, in CasADi's order, so each lane performs
 the same IEEE operations as the scalar code (with ``-ffp-contract=off`` no
 fused multiply-add; the C library's functions are called per lane unless
 the compiler has a vector variant of the same function).
 
 :func:`native_opt` try-compiles a small lane loop with :data:`NATIVE_OPT`
-(``-O3 -march=native -fopenmp-simd -fno-math-errno``) and returns it, or
+(``-O3 -march=native -fopenmp-simd -fno-math-errno -fno-tree-sink``) and returns it, or
 :data:`SCALAR_OPT` (the pragma is then ignored: one lane after another) when
 the compiler refuses a flag. ``-ffast-math`` is never used: it would let the
 compiler reorder operations and call glibc's less accurate vector functions.
@@ -35,8 +41,8 @@ from sepcasadi.runtime.compiled import inline_min_max
 from sepcasadi.runtime.compiler import FAST_OPT, Compiler
 
 LANES = 8
-MAX_STATEMENTS = 1200
-NATIVE_OPT = "-O3 -march=native -fopenmp-simd -fno-math-errno"
+MAX_STATEMENTS = 100
+NATIVE_OPT = "-O3 -march=native -fopenmp-simd -fno-math-errno -fno-tree-sink"
 SCALAR_OPT = FAST_OPT
 #: calls the compiler vectorises itself (the fmin/fmax helpers after
 #: :func:`~sepcasadi.runtime.compiled.inline_min_max` are selections)
@@ -81,7 +87,7 @@ def _statements(body: list[str]) -> list[_Statement]:
             continue
         m = _OUTPUT.match(line)
         if m:
-            text = f"res[{m[1]}][{m[2]}*{LANES}+s]={m[3]};"
+            text = f"r{m[1]}[{m[2]}*{LANES}+s]={m[3]};"
             out.append(_Statement(text, None, tuple(int(v) for v in _VAR.findall(m[3]))))
             continue
         lhs, eq, rhs = line.partition("=")
@@ -91,7 +97,7 @@ def _statements(body: list[str]) -> list[_Statement]:
         rest = _INPUT.sub("", rhs)
         if "arg[" in rest or "res[" in rest or "w[" in rest:
             raise CompileError(f"lane kernel: unexpected generated statement {line!r}")
-        rhs = _INPUT.sub(lambda k: f"arg[{k[1]}][{k[2]}*{LANES}+s]", rhs)
+        rhs = _INPUT.sub(lambda k: f"i{k[1]}[{k[2]}*{LANES}+s]", rhs)
         for pattern, repl in _LOGICAL:
             rhs = pattern.sub(repl, rhs)
         out.append(_Statement(f"{lhs}={rhs}", int(w[1]), tuple(int(v) for v in _VAR.findall(rhs))))
@@ -204,6 +210,9 @@ def lane_kernel(fun: ca.Function, name: str, size: int = MAX_STATEMENTS) -> str:
     cross = _crossing(chunks)
     lines = [head, *wrappers,
              f"void {name}(const casadi_real* const* arg, casadi_real* const* res) {{", "  int s;"]
+    # restrict: inputs, outputs and the crossing arrays do not alias (else gcc reloads)
+    lines += [f"  const casadi_real* restrict i{i} = arg[{i}];" for i in range(fun.n_in())]
+    lines += [f"  casadi_real* restrict r{i} = res[{i}];" for i in range(fun.n_out())]
     lines += [f"  casadi_real v{v}[{LANES}];" for v in sorted(cross)]
     for chunk in chunks:
         lines += _loop(chunk, cross)
