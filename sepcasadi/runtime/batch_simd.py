@@ -15,7 +15,7 @@ numbers). The library is cached like every other
 (:func:`~sepcasadi.runtime.compiler.cached_library`); its key holds the
 flags and, for the native build, what ``-march=native`` means here.
 
-Measured (``benchmarks/bench_simd.py``): see ``benchmarks/README.md``.
+Measured (``benchmarks/bench_kernels.py``): see ``benchmarks/README.md``.
 """
 
 from __future__ import annotations

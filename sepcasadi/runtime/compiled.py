@@ -162,7 +162,7 @@ def output_map_sources(fun: ca.Function) -> dict[str, tuple[str, str]]:
     """C source of a mapped outputs Function (values only), fmin/fmax inlined.
 
     -O2 (issue 18: with ``-fno-semantic-interposition`` the helpers inline
-    and -O2 is faster than -O1; ``benchmarks/bench_flags.py``).
+    and -O2 is faster than -O1; ``benchmarks/bench_kernels.py``).
     """
     return {"output_map.c": (inline_min_max(_dump([fun], "output_map.c")), FAST_OPT)}
 

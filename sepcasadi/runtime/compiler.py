@@ -11,7 +11,7 @@ virtual machine does and the two agree to the last bit on this machine;
 ``-fno-semantic-interposition`` lets a library call (and inline) its own
 CasADi helpers (``casadi_sq``, ``casadi_fmin``, ...) directly instead of
 through the PLT (about 3,400 calls per clearance time point; the same
-results, measured in ``benchmarks/bench_flags.py``). Large sources (above
+results, measured in ``benchmarks/bench_kernels.py``). Large sources (above
 ``LARGE_SOURCE_BYTES``: Jacobians, outputs, the trajectory) get ``-O1``:
 ``-O2`` doubles or triples their compile time (jac_f_p: 10 s -> 28 s) for no
 measured run-time gain; the right-hand side and the step get ``-O2``.
