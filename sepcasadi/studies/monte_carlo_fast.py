@@ -2,8 +2,11 @@
 
 Backend ``rk4`` of the Monte Carlo study. Per chunk (no Python per sample):
 
-1. one compiled, mapped call (:mod:`sepcasadi.runtime.batch_rk`) integrates
-   every sample with fixed-step RK4 on :data:`GRID` and returns states and
+1. one compiled call integrates every sample with fixed-step RK4 on
+   :data:`GRID` (:mod:`sepcasadi.runtime.batch_simd`: lane kernels, 8
+   samples per SIMD instruction where the compiler allows, the same numbers
+   as :mod:`sepcasadi.runtime.batch_rk`'s CasADi map, which is the fallback
+   if the lane rewriter does not know the model's C) and returns states and
    rates on the grid, each strap-on's stroke left and clear margin on every
    grid point and the clearances (to the core, with its parts code, and
    between strap-ons) every :attr:`FastGrid.h_heavy`;

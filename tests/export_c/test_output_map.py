@@ -103,7 +103,7 @@ def test_buffers_refuse_functions_of_another_grid(short):
 
 @needs_cc
 def test_cache_key_holds_the_values_the_generators_only_name(monkeypatch):
-    """Changing the optimisation flags or the text substitutions changes the library key."""
+    """Changing the optimisation or base flags or the text substitutions changes the key."""
     from sepcasadi.runtime import compiled
 
     keys: list[str] = []
@@ -121,6 +121,21 @@ def test_cache_key_holds_the_values_the_generators_only_name(monkeypatch):
     monkeypatch.setattr(compiled, "aliased_library", lambda stem, key, build: keys.append(key))
     monkeypatch.setattr(compiled, "_INLINE_MIN_MAX", (("fmin(x, y)", "x"),))
     assert key() != base
+    for name, value in (("FAST_OPT", "-O3"), ("BASE_FLAGS", ("-fPIC",))):
+        monkeypatch.undo()
+        monkeypatch.setattr(compiled, "aliased_library", lambda stem, key, build: keys.append(key))
+        monkeypatch.setattr(compiled, name, value)
+        assert key() != base, name
+
+
+def test_library_key_holds_every_flag():
+    """The sources' key changes with the flags of a source, native ones included."""
+    from sepcasadi.runtime.compiler import Compiler, source_key
+    from sepcasadi.runtime.simd import NATIVE_OPT, SCALAR_OPT
+
+    cc = Compiler("cc", "/usr/bin/cc", "cc 1")
+    keys = {source_key(cc, {"a.c": ("int x;", opt)}) for opt in (SCALAR_OPT, NATIVE_OPT, "-O1")}
+    assert len(keys) == 3
 
 
 def test_simulator_refuses_a_wrong_size_p_and_a_second_caller(short):
