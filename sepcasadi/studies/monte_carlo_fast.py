@@ -66,7 +66,9 @@ from sepcasadi.runtime.batch_rk import (
     rk_grid,
 )
 from sepcasadi.runtime.batch_simd import LaneBatch, lane_batch
+from sepcasadi.runtime.compiled import require_compiler
 from sepcasadi.runtime.hazard import HazardEvaluator, _label
+from sepcasadi.runtime.simd import NATIVE_OPT, native_opt
 from sepcasadi.studies.monte_carlo_refine import (
     K_USED,
     contact,
@@ -245,11 +247,14 @@ def _blocks(model: Model, stem: str, specs: dict[str, list[int]]) -> dict[str, d
 
 def _batch(model: Model, g: np.ndarray, light: list[int], heavy: list[int],
            at: np.ndarray, threads: int, lanes: bool) -> RKBatch | LaneBatch:
-    """The lane kernels (8 samples at once; the same numbers) unless ``lanes`` is
-    False or the lane rewriter does not know the model's C; else CasADi's map."""
-    if lanes:
+    """The lane kernels' native build (SIMD over 8 samples; the same numbers) unless
+    ``lanes`` is False, the compiler refuses a native flag or the lane rewriter does
+    not know the model's C; else CasADi's map (faster than the lanes' scalar build:
+    ``benchmarks/README.md``)."""
+    if lanes and native_opt(require_compiler()) == NATIVE_OPT:
         try:
-            return lane_batch(model, g, light, heavy, at, np.arange(len(g)), threads)
+            return lane_batch(model, g, light, heavy, at, np.arange(len(g)), threads,
+                              NATIVE_OPT)
         except CompileError:
             pass
     return rk_batch(model, g, light, heavy, at, np.arange(len(g)), threads)
@@ -261,9 +266,9 @@ def fast_runner(model: Model, sim: Simulation, grid: FastGrid = GRID,
 
     ``threads``: the integration over a chunk's samples runs on that many
     threads (the same numbers as serial). ``lanes``: integrate with the lane
-    kernels of :mod:`~sepcasadi.runtime.batch_simd` (SIMD over 8 samples
-    where the compiler takes the native flags; the same numbers as
-    CasADi's scalar map, which is the fallback).
+    kernels of :mod:`~sepcasadi.runtime.batch_simd` if the compiler takes
+    the native flags (SIMD over 8 samples; the same numbers as CasADi's
+    scalar map, which is the fallback).
 
     Raises
     ------

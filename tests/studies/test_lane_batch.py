@@ -5,8 +5,9 @@ sample, so it gives CasADi's numbers; the RK4 trajectories of
 :mod:`sepcasadi.runtime.batch_simd` match those of
 :mod:`sepcasadi.runtime.batch_rk` (CasADi's map of its generated C) on
 dispersed samples within :data:`TOL` (measured: identical to the last bit),
-with the native (vectorised) build and with the scalar fallback the build
-takes when the compiler refuses a native flag.
+with the native (vectorised) build and with the scalar build a lane batch
+takes when the compiler refuses a native flag; the study's rk4 runner then
+falls back to CasADi's map, with the same metric.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from sepcasadi.runtime import simd
 from sepcasadi.runtime.batch_simd import lane_batch
 from sepcasadi.runtime.compiler import cached_library, find_compiler
 from sepcasadi.studies.monte_carlo_eval import sample_evaluator
+from sepcasadi.studies.monte_carlo_fast import fast_runner
 from tests.conftest import PROBLEMS
 
 needs_cc = pytest.mark.skipif(find_compiler() is None, reason="no C compiler found")
@@ -123,3 +125,13 @@ def test_forced_scalar_fallback_gives_the_same_answers(dispersed, monkeypatch):
     for a, b, c in zip(fallback.run(P), native, two.run(P), strict=True):
         np.testing.assert_allclose(a, b, rtol=TOL, atol=TOL)
         np.testing.assert_array_equal(a, c)
+    # the study's runner falls back to CasADi's map, with the same metric
+    runner = fast_runner(ev.model, ev.problem.simulation)
+    assert runner.settings.as_dict()["kernels"] == "casadi map"
+    got, want = runner.chunk(P), ev.runner.chunk(P)
+    assert "simd" in ev.runner.settings.as_dict()["kernels"]
+    for key in ("clearance", "t_clearance", "t_release", "t_clear", "t_contact"):
+        np.testing.assert_allclose(getattr(got, key), getattr(want, key), rtol=TOL, atol=TOL,
+                                   equal_nan=True)
+    np.testing.assert_array_equal(got.collision, want.collision)
+    assert got.parts == want.parts
