@@ -212,12 +212,12 @@ def lane_batch(model: Model, grid: np.ndarray, light: Sequence[int], heavy: Sequ
         No compiler, compiling failed, or a Function has a form the lane
         rewriter does not know.
     """
+    if len(grid) < 2:
+        raise CompileError("lane batch: the grid needs two points")
     compiler = require_compiler()
     opt = native_opt(compiler) if opt is None else opt
     lib, _ = cached_library(compiler, "lane_traj",
                             lane_sources(model, light, heavy, opt, compiler))
-    if not len(grid) >= 2:
-        raise CompileError("lane batch: the grid needs two points")
     return LaneBatch(np.asarray(grid, dtype=float), np.asarray(heavy_at, dtype=int),
                      np.asarray(keep, dtype=int), tuple(light), tuple(heavy),
                      model.f.size1_in(1), opt, str(lib), max(1, parallel))
