@@ -83,6 +83,11 @@ def _worst_case_options(problem: Problem, args: argparse.Namespace) -> Any:
     return options(strapon=args.strapon, margin=not args.no_margin, objective=args.objective)
 
 
+def _design_options(problem: Problem, args: argparse.Namespace) -> Any:
+    options = importlib.import_module("sepcasadi.studies.design").DesignOptions
+    return options(trade=args.trade_curve)
+
+
 def _monte_carlo_options(problem: Problem, args: argparse.Namespace) -> Any:
     options = importlib.import_module("sepcasadi.studies.monte_carlo").MonteCarloOptions
     return options(n=args.n, seed=args.seed, workers=args.workers, scheduler=args.scheduler)
@@ -155,17 +160,19 @@ COMMANDS: dict[str, Command] = {
                "the hazard metric's min_clearance_m at least the required margin, or the "
                "largest margin within a budget; robust by scenario iteration with a "
                "worst-case search at each design; re-simulated at tight tolerance, nominal "
-               "and worst case, against the problem file's own springs; the trade curve of "
-               "design.trade_margins_m. Writes summary.json (design: problem-file path -> "
-               "value for --set, objective, required_margin_m, nominal_min_clearance_m, "
-               "worst_min_clearance_m, scenarios, paper_design, solver, trade_curve), "
-               "design_clearance.png, trade_curve.png and trade_curve.csv. A requirement the "
+               "and worst case, against the problem file's own springs; with --trade-curve also "
+               "the trade curve of design.trade_margins_m (the slow part, off by default). "
+               "Writes summary.json (design: problem-file path -> value for --set, objective, "
+               "required_margin_m, nominal_min_clearance_m, worst_min_clearance_m, scenarios, "
+               "paper_design, solver, trade_curve_computed, trade_curve) and "
+               "design_clearance.png; with --trade-curve also trade_curve.png and "
+               "trade_curve.csv. A requirement the "
                "bounds cannot meet is written as infeasible with the best achievable design, "
                "and the command exits 1.",
         run="sepcasadi.studies.design:run_design",
         write="sepcasadi.report.design:write_design",
         console="sepcasadi.report.design:console_design",
-        failed=_design_failed),
+        options=_design_options, failed=_design_failed),
     "codegen": Command(
         help="C code of the dynamics, compiled and checked",
         writes="Writes C99 sources of the right-hand side, outputs, Jacobians, one RK4 step "
@@ -211,6 +218,11 @@ def _parser() -> argparse.ArgumentParser:
                        help="no progress bars and no summary on the console (errors still)")
         if name == "monte-carlo":
             _monte_carlo_arguments(p)
+        if name == "design":
+            p.add_argument("--trade-curve", action="store_true",
+                           help="also solve the trade curve of design.trade_margins_m "
+                                "(least energy at each margin; several times the design's "
+                                "own time)")
         if name == "worst-case":
             p.add_argument("--strapon", default=None, metavar="NAME",
                            help="minimise this strap-on's clearance only (default: all)")

@@ -72,6 +72,7 @@ def summary_entries(r: DesignResult) -> dict[str, Any]:
                    for s in r.steps],
         "final_worst_case": _assessment(d, r.box_names),
         "paper_design": paper,
+        "trade_curve_computed": r.trade_computed,
         "trade_curve": [{"required_margin_m": p.required_margin_m, "feasible": p.feasible,
                          "energy_J": p.energy,
                          "nominal_min_clearance_m": p.nominal_min_clearance_m,

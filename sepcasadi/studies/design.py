@@ -41,9 +41,11 @@ Infeasible. If the NLP finds no design within the bounds, the largest
 margin the bounds allow (over the same scenarios, within the other
 requirements) is solved for and reported with ``feasible: False``.
 
-Trade curve. The margins of ``design.trade_margins_m`` are solved nearest
-the study's own first, each warm-started from the nearest converged design
-(with every box point found so far as a scenario); if IPOPT does not
+Trade curve (``DesignOptions.trade``, ``--trade-curve``; off by default: it
+takes several times the design's own time). The margins of
+``design.trade_margins_m`` are solved nearest the study's own first, each
+warm-started from the nearest converged design (with every box point found
+so far as a scenario); if IPOPT does not
 converge, the design halfway between is solved first (continuation in the
 margin, two halvings at most). Each solve tries the warm start, the best
 candidate start (default and cautious settings), then trust-region solves
@@ -302,7 +304,8 @@ def run_design(problem: Problem, options: DesignOptions | None = None,
 
     tic = time.perf_counter()
     trade = ()
-    if opts.trade and d.trade_margins_m and loop.kind == "energy":
+    trade_computed = bool(opts.trade and d.trade_margins_m and loop.kind == "energy")
+    if trade_computed:
         trade = _trade(loop, verifier, d.trade_margins_m, (required, out.x), out.scenarios,
                        opts.max_polish, progress)
     clock["trade_s"] = time.perf_counter() - tic
@@ -317,4 +320,5 @@ def run_design(problem: Problem, options: DesignOptions | None = None,
         steps=tuple(out.steps), trade=trade, robust=bool(setup.box.names),
         search_settings=opts.search, verify_settings=IntegratorSettings.of(verifier.sim),
         solver=MappingProxyType(loop.solver_info(out)), timings_s=MappingProxyType(clock),
-        requirements=MappingProxyType(d.requirements.model_dump()))
+        requirements=MappingProxyType(d.requirements.model_dump()),
+        trade_computed=trade_computed)

@@ -23,7 +23,7 @@ class DesignOptions:
     compiled: bool | None = None  # compiled C evaluator; None: simulation.compiled
     tolerance: float = 1e-4  # [m] the certificate: worst >= required - tolerance
     max_polish: int = 3  # re-solves raising the NLP's requirement by the verified shortfall
-    trade: bool = True  # the trade curve (design.trade_margins_m)
+    trade: bool = False  # the trade curve (design.trade_margins_m; --trade-curve)
     paper: bool = True  # assess the problem file's own springs
     ipopt: dict | None = None  # merged over the design NLP's IPOPT settings
 
@@ -117,3 +117,4 @@ class DesignResult:
     timings_s: Mapping[str, float]
     warnings: tuple[str, ...] = ()
     requirements: Mapping[str, float | None] = field(default_factory=dict)  # as given
+    trade_computed: bool = False  # the trade curve was asked for and solved

@@ -25,7 +25,7 @@ from sepcasadi.report.design import console_design, write_design
 from sepcasadi.runtime.hazard import hazard_metric
 from sepcasadi.runtime.simulate import simulate
 from sepcasadi.solvers.design_nlp import DesignFunctions, build_design_nlp
-from sepcasadi.studies.design import run_design
+from sepcasadi.studies.design import DesignOptions, run_design
 
 VER = Path(__file__).resolve().parents[2] / "problems" / "verification"
 M_CORE, M_STRAPON, DELTA, GAP0 = 8000.0, 2000.0, 0.09, 0.10  # spring_axial.yaml
@@ -192,8 +192,8 @@ def test_trade_curve_points_against_the_closed_form():
     """Margin r = 0.10 m + delta (design_infeasible.yaml's bounds, delta <= 0.10 m): least
     energy k (r - 0.10)^2 / 2 at each r, every point converged."""
     sets = ["design.requirements.min_clearance_m=0.15", "design.trade_margins_m=[0.18,0.12]"]
-    r = run_design(load_problem(VER / "design_infeasible.yaml", sets))
-    assert r.feasible and len(r.trade) == 2
+    r = run_design(load_problem(VER / "design_infeasible.yaml", sets), DesignOptions(trade=True))
+    assert r.feasible and r.trade_computed and len(r.trade) == 2
     for p, margin in zip(r.trade, (0.18, 0.12), strict=True):
         assert p.feasible and p.optimal and isinstance(p.note, str)
         assert p.required_margin_m == margin
@@ -201,10 +201,30 @@ def test_trade_curve_points_against_the_closed_form():
     assert "upper bound" not in "\n".join(console_design(r))
 
 
+@pytest.mark.parametrize("flag", [False, True])
+def test_trade_curve_only_with_the_flag(tmp_path, flag):
+    """``design`` solves no trade curve unless ``--trade-curve``; summary.json says which,
+    and trade_curve.csv/png are written only when it ran (with its points)."""
+    out = tmp_path / "out"
+    sets = ["design.requirements.min_clearance_m=0.15", "design.trade_margins_m=[0.18,0.12]"]
+    argv = ["design", str(VER / "design_infeasible.yaml"), "--out", str(out), "--quiet"]
+    argv += [a for item in sets for a in ("--set", item)] + (["--trade-curve"] if flag else [])
+    assert main(argv) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["trade_curve_computed"] is flag
+    assert len(summary["trade_curve"]) == (2 if flag else 0)
+    assert (out / "trade_curve.csv").exists() is flag
+    assert (out / "trade_curve.png").exists() is flag
+    assert ("trade_curve.csv" in summary["files"]) is flag
+    if flag:
+        rows = (out / "trade_curve.csv").read_text().splitlines()
+        assert len(rows) == 3  # header and the two margins
+
+
 @pytest.mark.slow
 def test_trade_curve_point_beyond_the_bounds_is_infeasible_not_a_design():
     sets = ["design.requirements.min_clearance_m=0.15", "design.trade_margins_m=[0.25]"]
-    r = run_design(load_problem(VER / "design_infeasible.yaml", sets))
+    r = run_design(load_problem(VER / "design_infeasible.yaml", sets), DesignOptions(trade=True))
     (p,) = r.trade
     assert not p.feasible and not p.optimal and p.energy is None
     assert "-> infeasible" in console_design(r)[-1]
