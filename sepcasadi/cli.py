@@ -241,7 +241,9 @@ def _monte_carlo_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=None, metavar="S",
                    help="random seed (default: dispersions.seed)")
     p.add_argument("--workers", type=int, default=1, metavar="W",
-                   help="local worker processes (more than 1 starts a Dask LocalCluster)")
+                   help="local workers: up to the machine's cores, threads of this "
+                        "process (rk4 backend); more, or another backend, a Dask "
+                        "LocalCluster of processes")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="address of a running Dask scheduler to send the samples to")
 

@@ -96,7 +96,8 @@ def monte_carlo_summary(result: MonteCarloResult) -> dict[str, Any]:
         "min_clearance_m": _finite(st.clearance_quantiles_m["min"]),
         "bodies": bodies,
         "n": st.n, "n_requested": result.n_requested, "partial": result.partial,
-        "seed": result.seed, "workers": result.workers,
+        "seed": result.seed, "workers": result.workers, "execution": result.execution,
+        "compile_s": result.compile_s,
         "trajectories_per_s": result.trajectories_per_s,
         "backend": result.backend, "integrator": result.settings.as_dict(),
         "accuracy_check": None if result.accuracy is None else result.accuracy.as_summary(),
@@ -171,12 +172,17 @@ def console_monte_carlo(result: MonteCarloResult) -> list[str]:
     """The answer in a few lines."""
     st = result.stats
     lo, hi = st.p_collision_ci95
+    where = {"threads": f"{result.workers} threads", "dask": f"{result.workers} Dask worker(s)"}
     lines = [f"{st.n} samples{_partial(result)}, {result.trajectories_per_s:.0f} "
-             f"trajectories/s on {result.workers} worker(s), {result.backend} backend",
+             f"trajectories/s on {where.get(result.execution, '1 worker')}, "
+             f"{result.backend} backend",
              f"p(contact or clearance < {result.requirement_m:g} m) = {st.p_collision:.3g}, "
              f"95 % CI [{lo:.3g}, {hi:.3g}], one-sided upper {st.p_collision_upper95:.3g}",
              "clearance quantiles: " + ", ".join(
                  f"{k} {v:.4f} m" for k, v in st.clearance_quantiles_m.items())]
+    if result.compile_s is not None:
+        lines.append(f"compiled the Monte Carlo kernels (one-off, cached): "
+                     f"{result.compile_s:.0f} s")
     if result.accuracy is not None:
         a = result.accuracy
         lines.append(f"accuracy: clearance within {a.max_clearance_diff_m:.2g} m of the accurate "

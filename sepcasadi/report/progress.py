@@ -43,6 +43,10 @@ class TqdmProgress:
         """A bar for ``total`` units of work (None: unknown)."""
         return TqdmBar(label, total, self._stream)
 
+    def note(self, text: str) -> None:
+        """One line on the stream, above any bar (``tqdm.write``)."""
+        tqdm.write(f"sepcasadi: {text}", file=self._stream)
+
 
 def terminal_progress(quiet: bool = False, stream: TextIO | None = None) -> Progress:
     """tqdm bars on ``stream`` (stderr) if it is a terminal and not ``quiet``; else silent."""
@@ -85,3 +89,7 @@ class CancellableProgress:
         if self._cancelled():
             raise KeyboardInterrupt
         return _CancellableBar(self._inner.task(label, total), self._cancelled)
+
+    def note(self, text: str) -> None:
+        """The inner Progress's note."""
+        self._inner.note(text)

@@ -5,10 +5,20 @@ evaluated in chunks by one :class:`~sepcasadi.studies.monte_carlo_eval.SampleEva
 per process (the batch runner of :mod:`sepcasadi.studies.monte_carlo_batch`:
 compiled when a compiler is found), assessed by the hazard metric per
 strap-on, and gathered in sample order, so the per-sample results do not
-depend on the chunk size or the number of workers. ``workers`` > 1 starts a
-``dask.distributed`` LocalCluster for the run (processes, one thread each);
-``scheduler`` sends the chunks to an existing Dask cluster instead (the
-workers must have sepcasadi installed). Interrupted (Ctrl-C), the study
+depend on the chunk size or the number of workers. ``workers`` > 1 runs the
+``rk4`` backend's chunks on that many threads of this process (CasADi's
+thread map: no cluster to start, no problem to ship; on 2 cores Dask was
+1.28x slower than one worker, paired), up to the machine's cores; beyond
+them, or for the other backends, it starts a ``dask.distributed``
+LocalCluster (processes, one thread each); ``scheduler`` sends the chunks
+to an existing Dask cluster instead (the workers must have sepcasadi
+installed). Where the runs went is ``execution``: ``serial``, ``threads``
+or ``dask``.
+
+Backend ``auto``: ``rk4`` once its kernels are in the compiled cache (any
+``n``; :mod:`sepcasadi.studies.monte_carlo_kernels`), or from
+:data:`~sepcasadi.studies.monte_carlo_batch.AUTO_COMPILE_N` samples on
+(compiled then, with a note of what and how long); else ``vm``. Interrupted (Ctrl-C), the study
 returns what finished, marked partial.
 
 A sample fails (counts towards ``p_collision``) when its hazard metric
@@ -21,6 +31,7 @@ importance-sampling estimate follows (:mod:`sepcasadi.studies.monte_carlo_rare`)
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,14 +40,16 @@ import numpy as np
 from scipy.special import ndtr
 
 from sepcasadi.errors import ProblemError
+from sepcasadi.model.build import build_model
 from sepcasadi.problem.schema import Problem
-from sepcasadi.runtime.progress import SILENT, Progress
+from sepcasadi.runtime.progress import SILENT, Progress, timed_step
 from sepcasadi.runtime.settings import IntegratorSettings
 from sepcasadi.studies.monte_carlo_batch import resolve_backend
 from sepcasadi.studies.monte_carlo_check import AccuracyCheck, accuracy_check
 from sepcasadi.studies.monte_carlo_dask import run_on_dask
 from sepcasadi.studies.monte_carlo_eval import ChunkResult, SampleEvaluator, sample_evaluator
 from sepcasadi.studies.monte_carlo_fast import RK4_CHUNK
+from sepcasadi.studies.monte_carlo_kernels import kernels_cached, record_kernels
 from sepcasadi.studies.monte_carlo_rare import (
     ImportanceEstimate,
     design_point,
@@ -99,6 +112,8 @@ class MonteCarloResult:
     entry_of: tuple[int, ...]  # per name, its dispersion entry (a group shares one)
     accuracy: AccuracyCheck | None = None
     importance: ImportanceEstimate | None = None
+    execution: str = "serial"  # serial | threads | dask (see module)
+    compile_s: float | None = None  # the one-off compile of the kernels (None: cached)
 
     @property
     def clearance(self) -> np.ndarray:
@@ -145,12 +160,24 @@ def _run_local(evaluator: SampleEvaluator, seed: int, pieces: list[tuple[int, in
     return done, False
 
 
+def execution(opts: MonteCarloOptions, backend: str, cores: int | None = None) -> str:
+    """Where the chunks run: ``dask`` (a scheduler, more workers than ``cores`` (default
+    this machine's), or several workers on a backend without a thread map), ``threads``
+    (several workers, ``rk4``: CasADi's thread map in this process) or ``serial``."""
+    cores = cores or os.cpu_count() or 1
+    if opts.scheduler is not None or opts.workers > cores:
+        return "dask"
+    if opts.workers <= 1:
+        return "serial"
+    return "threads" if backend == "rk4" else "dask"
+
+
 def _run(problem: Problem, evaluator: SampleEvaluator, opts: MonteCarloOptions, source: str,
          seed: int, n: int, progress: Progress, shift: np.ndarray | None = None
          ) -> tuple[list[ChunkResult], bool]:
     size = opts.chunk or (RK4_CHUNK if evaluator.runner.backend == "rk4" else 50)
     pieces = chunks(n, size)
-    if opts.workers > 1 or opts.scheduler is not None:
+    if execution(opts, evaluator.runner.backend) == "dask":
         return run_on_dask(problem, source, seed, pieces, opts.workers, opts.scheduler,
                            progress, evaluator.runner.backend, shift)
     return _run_local(evaluator, seed, pieces, progress, shift,
@@ -209,7 +236,19 @@ def run_monte_carlo(problem: Problem, options: MonteCarloOptions | None = None,
     seed = problem.dispersions.seed if opts.seed is None else opts.seed
     if n < 1:
         raise ProblemError(f"{source}: -n: the number of samples must be at least 1, got {n}")
-    ev = sample_evaluator(problem, str(source), resolve_backend(opts.backend, n))
+    model = build_model(problem)
+    cached = opts.backend in ("auto", "rk4") and kernels_cached(model, problem.simulation)
+    backend = resolve_backend(opts.backend, n, cached)
+    threads = opts.workers if execution(opts, backend) == "threads" else 1
+    compile_s = None
+    if backend == "rk4" and not cached:
+        done_compiling = timed_step(progress, "compiling the Monte Carlo kernels (one-off, "
+                                              "cached)")
+        ev = sample_evaluator(problem, str(source), backend, model=model, threads=threads)
+        compile_s = done_compiling()
+        record_kernels(model, problem.simulation)
+    else:
+        ev = sample_evaluator(problem, str(source), backend, model=model, threads=threads)
     start = time.perf_counter()
     done, partial = _run(problem, ev, opts, str(source), seed, n, progress)
     if not done:
@@ -230,4 +269,4 @@ def run_monte_carlo(problem: Problem, options: MonteCarloOptions | None = None,
         res["collision"], res["parts"], res["failed"], req,
         monte_carlo_stats(ev.plan.names, res["values"], per_sample, fails),
         max(1, opts.workers), elapsed, partial, ev.runner.backend, ev.runner.settings,
-        ev.plan.entry_of, check, rare)
+        ev.plan.entry_of, check, rare, execution(opts, ev.runner.backend), compile_s)

@@ -63,7 +63,8 @@ BACKENDS = ("auto", "compiled", "vm", "rk4")  # rk4: studies.monte_carlo_fast
 #: ``auto`` compiles from this many samples on: the first compile of the rk4
 #: backend takes ~20 s, of its CVODES fallback 1-1.5 min (then cached); the
 #: rk4 rate (~5-10x the compiled CVODES batch's, benchmarks/README.md) wins
-#: that back after a few thousand samples.
+#: that back after a few thousand samples. Once compiled (cached), ``auto``
+#: takes rk4 at any n (:mod:`~sepcasadi.studies.monte_carlo_kernels`).
 AUTO_COMPILE_N = 2000
 
 
@@ -168,13 +169,15 @@ class BatchRunner:
         return hazard_metric(self.trajectory(p), self.hazard)
 
 
-def resolve_backend(backend: str, n: int | None = None) -> str:
+def resolve_backend(backend: str, n: int | None = None, cached: bool = False) -> str:
     """``auto`` -> ``rk4`` (:mod:`~sepcasadi.studies.monte_carlo_fast`) if a compiler
-    is found and ``n`` (None: any) is at least :data:`AUTO_COMPILE_N`, else ``vm``."""
+    is found and either its kernels are ``cached`` (compiled before: no compile to
+    win back, any ``n``) or ``n`` (None: any) is at least :data:`AUTO_COMPILE_N`;
+    else ``vm``."""
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {BACKENDS}, not {backend!r}")
     if backend == "auto":
-        big = n is None or n >= AUTO_COMPILE_N
+        big = cached or n is None or n >= AUTO_COMPILE_N
         return "rk4" if big and find_compiler() is not None else "vm"
     return backend
 

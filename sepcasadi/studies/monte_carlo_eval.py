@@ -134,8 +134,12 @@ class SampleEvaluator:
 
 
 def sample_evaluator(problem: Problem, source: str = "problem", backend: str = "auto",
-                     settings=BATCH_SETTINGS) -> SampleEvaluator:
-    """Build the model, the runner and the plan once.
+                     settings=BATCH_SETTINGS, model: Model | None = None,
+                     threads: int = 1) -> SampleEvaluator:
+    """Build the model (unless given), the runner and the plan once.
+
+    ``threads``: the ``rk4`` runner's map over a chunk's samples on that many
+    threads (the same numbers as one).
 
     Raises
     ------
@@ -144,10 +148,11 @@ def sample_evaluator(problem: Problem, source: str = "problem", backend: str = "
     IntegrationError
         ``backend="compiled"`` and no compiler, or compiling failed.
     """
-    model = build_model(problem)
+    model = build_model(problem) if model is None else model
     plan = dispersion_plan(problem, model, source)
     if backend == "rk4":
-        return SampleEvaluator(model, plan, problem, fast_runner(model, problem.simulation),
+        fast = fast_runner(model, problem.simulation, threads=threads)
+        return SampleEvaluator(model, plan, problem, fast,
                                batch_runner(model, problem.simulation, "compiled", settings))
     return SampleEvaluator(model, plan, problem,
                            batch_runner(model, problem.simulation, backend, settings))
