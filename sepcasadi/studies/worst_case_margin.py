@@ -5,7 +5,9 @@ metric of every strap-on (``min_clearance_m``, the minimum over strap-ons)
 in the box widened to ``s``, and hands it to
 :func:`~sepcasadi.solvers.continuation.continuation_margin`. Each probe is
 a multistart warm-started from the worst points found before (scaled to the
-new box), the heuristic direction at ``s`` and the linearised worst corner;
+new box), the heuristic direction at ``s`` and the linearised worst corner
+(if one of those starts already collides, that point is the probe's
+collision and no search runs: one point proves it);
 a collision-free probe must have converged and its worst point must
 re-simulate with :func:`~sepcasadi.runtime.simulate.simulate` at tight
 tolerance. :func:`margin_ends` re-simulates both ends of the bracket.
@@ -26,10 +28,16 @@ from sepcasadi.runtime.progress import Progress
 from sepcasadi.runtime.simulate import Simulator
 from sepcasadi.solvers.box import UncertainBox
 from sepcasadi.solvers.continuation import ContinuationMargin, Probe, continuation_margin
-from sepcasadi.solvers.formulation import EntryFamily, WorstCaseNLP
+from sepcasadi.solvers.formulation import EntryFamily, WorstCaseNLP, build_worst_case_nlp
 from sepcasadi.solvers.margin import INTEGRATION_FAILED, MarginStep
 from sepcasadi.solvers.multistart import SearchResult, Start, multistart, screen_starts
 from sepcasadi.studies.worst_case_result import MarginEnd, WorstCaseOptions
+
+#: IPOPT settings of the margin's probes over the study's: a probe needs "collision
+#: or not" and a converged search, and the worst points of the paper problem are
+#: vertices, where IPOPT sits at the acceptable level for its default 15 iterations
+#: before it stops (measured: 19 of a probe's ~20 iterations per start).
+MARGIN_IPOPT = {"ipopt.acceptable_iter": 3}
 
 
 @dataclass
@@ -58,9 +66,30 @@ class MarginProber:
 
     def slope(self, s: float, res: SearchResult) -> float:
         """Envelope estimate of dW/ds at the worst point."""
-        best = res.best
-        g = np.array(self._grad(best.theta, self.family.q_table[best.entry])).ravel()
-        return float(np.sum(np.where(self._aero, g * (best.theta - 1.0) / max(s, 1e-12), 0.0)))
+        return self._slope_at(s, res.best.theta, res.best.entry)
+
+    def _slope_at(self, s: float, theta: np.ndarray, entry: int) -> float:
+        g = np.array(self._grad(theta, self.family.q_table[entry])).ravel()
+        return float(np.sum(np.where(self._aero, g * (theta - 1.0) / max(s, 1e-12), 0.0)))
+
+    def _colliding_start(self, s: float, starts: list[Start]) -> Probe | None:
+        """A start that already collides proves the collision at ``s``: no search needed.
+
+        The starts are evaluated in one mapped call; NumericalFailure (a run that
+        cannot be integrated) propagates, as it would from the search's first step.
+        """
+        pts = np.array([st.theta for st in starts])
+        values = self.family.evaluate_many(pts, self.opts.threads)
+        k, e = np.unravel_index(int(np.argmin(values)), values.shape)
+        value = float(values[k, e])
+        if value > 0.0:
+            return None
+        theta = pts[k]
+        self.pool.append((s, theta))
+        step = MarginStep(s, value, theta, True, False,
+                          f"the start {starts[k].label} collides ({value:.5g} m): no search "
+                          "needed", value, self.family.labels[e], value, "collision")
+        return Probe(step, self._slope_at(s, theta, int(e)))
 
     def __call__(self, s: float) -> Probe:
         b = self.box.widened(s, self.opts.allow_sign_change)
@@ -70,6 +99,9 @@ class MarginProber:
                             "heuristic direction"))
         starts += screen_starts(self.family, b, b.center, 1)
         try:
+            hit = self._colliding_start(s, starts)
+            if hit is not None:
+                return hit
             res = multistart(self.nlp, self.family, b, starts, stop_below=0.0, polish=False)
         except NumericalFailure as exc:
             step = MarginStep(s, -np.inf, b.center, True, False, f"the search failed: {exc}",
@@ -104,8 +136,10 @@ def margin_of(problem: Problem, ev: Evaluator, box: UncertainBox, opts: WorstCas
     point; ``start`` the nominal metric, the study's worst point at the
     problem's own fraction, and its search (the first probe, not repeated).
     """
-    family, nlp, theta_h = search
+    family, _, theta_h = search
     nominal_value, theta_w, res = start
+    nlp = build_worst_case_nlp(family.objective, box, family.q_table[0],
+                               ipopt_options={**MARGIN_IPOPT, **(opts.ipopt or {})})
     prober = MarginProber(family, nlp, box, np.sign(np.round(theta_h - 1.0, 9)), opts, accurate, ev)
     s0 = problem.uncertainty.aero_fraction
     first = None

@@ -109,3 +109,42 @@ def test_margin_by_continuation_through_the_nlp_on_a_known_boundary():
     assert res.margin <= root <= res.s_collision and res.s_collision - res.margin <= 1e-3
     np.testing.assert_allclose(res.at_collision.theta, 1.0 + res.s_collision, atol=1e-6)
     assert len(res.steps) <= 8
+
+
+class _NoSolve:
+    """An NLP that must not be solved."""
+
+    def solve(self, *args, **kwargs):
+        raise AssertionError("IPOPT ran although a start already collides")
+
+
+def _bilinear():
+    th = ca.SX.sym("th", 2)
+    d = th - 1.0
+    c = 0.3 - 0.4 * d[0] - 0.2 * d[1] - 0.5 * d[0] * d[1]
+    family = toy_family(ca.Function("E", [th], [ca.vertcat(c, c + 1.0)]))
+    box = UncertainBox(("a", "b"), np.full(2, 0.75), np.full(2, 1.25), np.ones(2),
+                       ("aero", "aero"))
+    return family, box
+
+
+def test_a_colliding_start_proves_the_probe_without_a_search():
+    """W(s) = 0.3 - 0.6 s - 0.5 s^2 at the vertex (1 + s, 1 + s): at s = 1 the linearised
+    worst corner collides (-0.8 m), which is the probe's answer with no IPOPT run."""
+    family, box = _bilinear()
+    prober = MarginProber(family, _NoSolve(), box, np.array([1.0, 1.0]), WorstCaseOptions())
+    probe = prober(1.0)
+    assert probe.step.collision and probe.step.reason == "collision"
+    assert probe.step.worst == pytest.approx(-0.8, abs=1e-12)
+    np.testing.assert_allclose(probe.step.theta, [2.0, 2.0])
+    assert "no search" in probe.step.note
+    # envelope slope at the vertex: g . (theta - 1) / s = dW/ds = -0.6 - s
+    assert probe.slope == pytest.approx(-1.6, abs=1e-9)
+
+
+def test_a_free_probe_still_runs_the_search():
+    """At s = 0.1 no start collides (W = 0.235 m): the search must run (and here fail)."""
+    family, box = _bilinear()
+    prober = MarginProber(family, _NoSolve(), box, np.array([1.0, 1.0]), WorstCaseOptions())
+    with pytest.raises(AssertionError, match="IPOPT ran"):
+        prober(0.1)
