@@ -197,6 +197,9 @@ class WorstCaseNLP:
         Default solver parameters for ``q0``.
     options
         Options given to ``nlpsol``.
+    callback
+        The :class:`StopBelow` iteration callback, if any (held: the solver refers
+        to it).
     """
 
     nlp: dict[str, ca.MX]
@@ -207,6 +210,7 @@ class WorstCaseNLP:
     x0: np.ndarray
     p: np.ndarray
     options: dict[str, Any]
+    callback: Any = None
 
     def parameters(self, box: UncertainBox, q: np.ndarray) -> np.ndarray:
         """Solver parameter vector for ``box`` and entry selector ``q``."""
@@ -244,10 +248,57 @@ class WorstCaseNLP:
         )
 
 
+class StopBelow(ca.Callback):
+    """IPOPT iteration callback: stop as soon as the objective is below ``threshold``.
+
+    The iterate is a point of the box whose entry is below the threshold: for a
+    search that only needs to know whether such a point exists (the margin's
+    probes, threshold 0: a collision), the rest of the descent is wasted. IPOPT
+    then returns ``User_Requested_Stop`` (not a success) at that point.
+    """
+
+    def __init__(self, nx: int, n_par: int, threshold: float) -> None:
+        ca.Callback.__init__(self)
+        self.nx, self.n_par, self.threshold = nx, n_par, float(threshold)
+        self.construct("stop_below", {})
+
+    def get_n_in(self) -> int:
+        """The nlpsol outputs."""
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self) -> int:
+        """One flag."""
+        return 1
+
+    def get_name_in(self, i: int) -> str:
+        """Named as nlpsol's outputs."""
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i: int) -> str:
+        """Non-zero: stop."""
+        return "ret"
+
+    def get_sparsity_in(self, i: int) -> ca.Sparsity:
+        """Dense x, f, lam_x, lam_p; no constraints."""
+        name = ca.nlpsol_out(i)
+        if name == "f":
+            return ca.Sparsity.dense(1)
+        if name in ("x", "lam_x"):
+            return ca.Sparsity.dense(self.nx)
+        if name == "lam_p":
+            return ca.Sparsity.dense(self.n_par)
+        return ca.Sparsity(0, 0)
+
+    def eval(self, arg: list) -> list:
+        """1 if the objective is below the threshold."""
+        return [1.0 if float(arg[1]) < self.threshold else 0.0]
+
+
 def build_worst_case_nlp(objective: ca.Function, box: UncertainBox,
                          q0: np.ndarray | None = None,
                          theta0: np.ndarray | None = None,
-                         ipopt_options: dict[str, Any] | None = None) -> WorstCaseNLP:
+                         ipopt_options: dict[str, Any] | None = None,
+                         stop_below: float | None = None) -> WorstCaseNLP:
     """Build (do not solve) the NLP minimising ``objective(theta, q)`` over ``box``.
 
     Parameters
@@ -263,6 +314,9 @@ def build_worst_case_nlp(objective: ca.Function, box: UncertainBox,
         Default start (the box's nominal point, clipped into the box).
     ipopt_options
         Merged over :data:`DEFAULT_IPOPT`.
+    stop_below
+        Stop IPOPT at the first iterate whose objective is below this
+        (:class:`StopBelow`); None: run to convergence.
     """
     n = len(box)
     nq = objective.size1_in(1)
@@ -272,7 +326,9 @@ def build_worst_case_nlp(objective: ca.Function, box: UncertainBox,
     f = objective(lower + u * span, q)
     nlp = {"x": u, "p": par, "f": f}
     opts = {**DEFAULT_IPOPT, **(ipopt_options or {})}
-    solver = ca.nlpsol("worst_case", "ipopt", nlp, opts)
+    callback = None if stop_below is None else StopBelow(n, 2 * n + nq, stop_below)
+    solver = ca.nlpsol("worst_case", "ipopt", nlp,
+                       opts if callback is None else {**opts, "iteration_callback": callback})
     q0 = np.zeros(nq) if q0 is None else np.asarray(q0, dtype=float)
     start = box.clip(box.nominal if theta0 is None else theta0)
     fixed = ~box.varying
@@ -281,5 +337,5 @@ def build_worst_case_nlp(objective: ca.Function, box: UncertainBox,
         lbx=np.zeros(n), ubx=np.where(fixed, 0.0, 1.0),
         x0=np.where(fixed, 0.0, box.unit(start)),
         p=np.concatenate([box.lower, box.upper - box.lower, q0]),
-        options=opts,
+        options=opts, callback=callback,
     )

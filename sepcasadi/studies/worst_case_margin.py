@@ -7,7 +7,8 @@ in the box widened to ``s``, and hands it to
 a multistart warm-started from the worst points found before (scaled to the
 new box), the heuristic direction at ``s`` and the linearised worst corner
 (if one of those starts already collides, that point is the probe's
-collision and no search runs: one point proves it);
+collision and no search runs: one point proves it; likewise IPOPT stops at
+its first colliding iterate);
 a collision-free probe must have converged and its worst point must
 re-simulate with :func:`~sepcasadi.runtime.simulate.simulate` at tight
 tolerance. :func:`margin_ends` re-simulates both ends of the bracket.
@@ -38,6 +39,9 @@ from sepcasadi.studies.worst_case_result import MarginEnd, WorstCaseOptions
 #: vertices, where IPOPT sits at the acceptable level for its default 15 iterations
 #: before it stops (measured: 19 of a probe's ~20 iterations per start).
 MARGIN_IPOPT = {"ipopt.acceptable_iter": 3}
+#: [m] a probe's IPOPT stops at the first iterate below this: a collision is proven
+#: by one point, its depth is not needed (None: descend to the optimum).
+MARGIN_STOP_BELOW: float | None = 0.0
 
 
 @dataclass
@@ -139,7 +143,8 @@ def margin_of(problem: Problem, ev: Evaluator, box: UncertainBox, opts: WorstCas
     family, _, theta_h = search
     nominal_value, theta_w, res = start
     nlp = build_worst_case_nlp(family.objective, box, family.q_table[0],
-                               ipopt_options={**MARGIN_IPOPT, **(opts.ipopt or {})})
+                               ipopt_options={**MARGIN_IPOPT, **(opts.ipopt or {})},
+                               stop_below=MARGIN_STOP_BELOW)
     prober = MarginProber(family, nlp, box, np.sign(np.round(theta_h - 1.0, 9)), opts, accurate, ev)
     s0 = problem.uncertainty.aero_fraction
     first = None

@@ -148,3 +148,17 @@ def test_a_free_probe_still_runs_the_search():
     prober = MarginProber(family, _NoSolve(), box, np.array([1.0, 1.0]), WorstCaseOptions())
     with pytest.raises(AssertionError, match="IPOPT ran"):
         prober(0.1)
+
+
+def test_ipopt_stops_at_its_first_iterate_below_the_threshold():
+    """W(s) of the bilinear toy in the box widened to s = 1: the minimum is -0.8 m at
+    (2, 2); from (1, 1) (0.3 m) IPOPT with stop_below=0 ends early below 0, not there."""
+    family, box = _bilinear()
+    wide = box.widened(1.0, True)
+    full = build_worst_case_nlp(family.objective, wide, family.q_table[0])
+    stop = build_worst_case_nlp(family.objective, wide, family.q_table[0], stop_below=0.0)
+    a, b = full.solve(np.ones(2)), stop.solve(np.ones(2))
+    assert a.success and a.value == pytest.approx(-0.8, abs=1e-6)
+    assert b.status == "User_Requested_Stop" and not b.success
+    assert -0.8 < b.value < 0.0 and b.iterations < a.iterations
+    assert float(family.evaluate(b.theta).min()) == pytest.approx(b.value, abs=1e-12)
