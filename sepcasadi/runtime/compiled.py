@@ -63,7 +63,7 @@ from pathlib import Path
 
 import casadi as ca
 
-from sepcasadi.errors import CompileError
+from sepcasadi.errors import CompileError, ProblemError
 from sepcasadi.model.model import Model
 from sepcasadi.runtime.compiler import (
     BASE_FLAGS,
@@ -74,6 +74,8 @@ from sepcasadi.runtime.compiler import (
     cached_library,
     find_compiler,
     requested_compiler,
+    secure_cache_dir,
+    verified_library,
 )
 
 DAE_NAME = "sepcasadi_dae"
@@ -227,14 +229,38 @@ def _keyed_library(stem: str, fingerprint: str,
     those must not find the old library.
     """
     compiler = require_compiler()
+    return aliased_library(f"{stem}-fn", _alias_key(compiler, stem, fingerprint, generators),
+                           lambda: cached_library(compiler, stem, sources())[0])
+
+
+def _alias_key(compiler: Compiler, stem: str, fingerprint: str,
+               generators: Sequence[Callable]) -> str:
+    """The cheap key of :func:`_keyed_library`."""
     h = hashlib.sha256()
     for part in (compiler.path, compiler.version, " ".join(BASE_FLAGS), ca.__version__, stem,
                  repr((FAST_OPT, LARGE_OPT, _INLINE_MIN_MAX)),
                  *(inspect.getsource(g) for g in generators)):
         h.update(f"{part}\n".encode())
     h.update(fingerprint.encode())
-    return aliased_library(f"{stem}-fn", h.hexdigest(),
-                           lambda: cached_library(compiler, stem, sources())[0])
+    return h.hexdigest()
+
+
+def backend_cached(model: Model, rows: Sequence[int]) -> bool:
+    """Whether :func:`compiled_backend` of ``model`` and ``rows`` would load from the cache
+    (False: it compiles, which takes ~0.5-1.5 min; or there is no compiler)."""
+    compiler = find_compiler()
+    if compiler is None:
+        return False
+    try:
+        root = secure_cache_dir()
+    except ProblemError:
+        return False
+    for stem, fun in (("scaled_dae", dae_function(model, scaled=True)),
+                      ("outputs", output_rows_function(model, rows))):
+        key = _alias_key(compiler, stem, fun.serialize(), (dae_sources, output_sources))
+        if not verified_library(root / f"{stem}-fn-{key[:24]}.so", key):
+            return False
+    return True
 
 
 @dataclass(frozen=True)

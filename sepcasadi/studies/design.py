@@ -69,11 +69,12 @@ from sepcasadi.model.build import build_model
 from sepcasadi.problem.schema import Problem
 from sepcasadi.runtime.hazard import HazardEvaluator, hazard_metric
 from sepcasadi.runtime.progress import SILENT, Progress
-from sepcasadi.runtime.settings import IntegratorSettings
+from sepcasadi.runtime.settings import IntegratorSettings, use_compiled
 from sepcasadi.runtime.simulate import make_simulator
 from sepcasadi.solvers.box import UncertainBox, uncertainty_box
 from sepcasadi.solvers.design_nlp import DesignSolution, build_design_nlp
 from sepcasadi.solvers.formulation import SUCCESS_STATUSES
+from sepcasadi.studies.compile_notice import compile_step
 from sepcasadi.studies.design_loop import Loop, LoopOutcome, robust_loop
 from sepcasadi.studies.design_result import (
     Assessment,
@@ -81,7 +82,12 @@ from sepcasadi.studies.design_result import (
     DesignResult,
     TradePoint,
 )
-from sepcasadi.studies.design_setup import TIPOFF_LENGTH, DesignSetup, build_design
+from sepcasadi.studies.design_setup import (
+    TIPOFF_LENGTH,
+    DesignSetup,
+    build_design,
+    design_outputs,
+)
 from sepcasadi.studies.design_tipoff import TipoffCheck
 from sepcasadi.studies.design_worst import worst_at
 from sepcasadi.studies.worst_case import accurate_simulation
@@ -272,7 +278,10 @@ def run_design(problem: Problem, options: DesignOptions | None = None,
     tic = time.perf_counter()
     problem = _with_compiled(problem, opts.compiled)
     model = build_model(problem)
+    done = compile_step(progress, "the design evaluator", model,
+                        design_outputs(problem, model), use_compiled(problem.simulation.compiled))
     setup = build_design(problem, model, _box(problem, model), opts.search)
+    done()
     verifier = _Verifier(problem, setup)
     loop = Loop.of(setup, opts, progress)
     x_paper = np.clip(setup.x_of(model.params.nominal()), setup.functions.lower,

@@ -155,6 +155,13 @@ def _outputs(setup_metric: GridHazardMetric, model: Model, tipoff: bool) -> tupl
     return (*setup_metric.outputs, *(opening[s] for s in setup_metric.strapons))
 
 
+def design_outputs(problem: Problem, model: Model) -> tuple[str, ...]:
+    """The outputs the design's evaluator carries (those its compiled backend holds)."""
+    d = problem.design
+    tipoff = d is not None and d.requirements.max_tipoff_rate_deg_s is not None
+    return _outputs(GridHazardMetric.of(model), model, tipoff)
+
+
 def _spring_functions(setup_p: dict[str, ca.MX], springs, model: Model, x: ca.MX,
                       base_p: np.ndarray) -> tuple[ca.Function, ca.Function]:
     def value(name: str) -> ca.MX | float:

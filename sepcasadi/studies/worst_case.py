@@ -70,6 +70,7 @@ from sepcasadi.solvers.entries import entry_family
 from sepcasadi.solvers.formulation import EntryFamily, WorstCaseNLP, build_worst_case_nlp
 from sepcasadi.solvers.hazard_entries import hazard_family
 from sepcasadi.solvers.multistart import SearchResult, Start, multistart, screen_starts
+from sepcasadi.studies.compile_notice import compile_step
 from sepcasadi.studies.heuristic import heuristic_multipliers
 from sepcasadi.studies.nominal import beta_limits
 from sepcasadi.studies.worst_case_checks import case_checks, heuristic_theta, overlap_floor
@@ -329,7 +330,13 @@ def run_worst_case(problem: Problem, options: WorstCaseOptions | None = None,
     opts = options or WorstCaseOptions()
     clock: dict[str, float] = {}
     tic = time.perf_counter()
-    setup = build_search(problem, opts)
+    model = build_model(problem)
+    compiled = use_compiled(problem.simulation.compiled if opts.compiled is None
+                            else opts.compiled)
+    done = compile_step(progress, "the worst-case evaluator", model,
+                        _compiled_outputs(model, opts), compiled)
+    setup = build_search(problem, opts, model)
+    done()
     box, ev, model = setup.box, setup.evaluator, setup.model
     sim_acc = accurate_simulation(problem.simulation)
     try:

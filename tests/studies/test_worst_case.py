@@ -341,6 +341,9 @@ class _Recorder:
                 bar["closed"] = True
         return _Bar()
 
+    def note(self, text):
+        self.notes = [*getattr(self, "notes", []), text]
+
 
 def test_study_on_a_small_box(short_problem, tmp_path):
     progress = _Recorder()
