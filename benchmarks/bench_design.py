@@ -4,9 +4,11 @@ How to run (from the repository root; 1-4 min on this shared 2-core machine,
 plus a one-off 30 s the first time the compiled C libraries are built, then
 cached)::
 
-    python benchmarks/bench_design.py            # writes benchmarks/results/design.json
-    python benchmarks/bench_design.py --vm       # CasADi's VM instead of compiled C
-    python benchmarks/bench_design.py --trade    # also the trade curve
+    python benchmarks/bench_design.py                # writes benchmarks/results/design.json
+    python benchmarks/bench_design.py --vm           # CasADi's VM instead of compiled C
+    python benchmarks/bench_design.py --trade-curve  # also the trade curve (as
+                                                     # ``design --trade-curve``), written to
+                                                     # results/design_trade_curve.json
 
 What is timed: ``run_design`` on ``problems/paper_4deg.yaml`` (energy
 objective, 5 cm required margin, the 25 % aero box), from the validated
@@ -14,7 +16,8 @@ problem to the verified design: build (model, evaluator, design Functions),
 the design (scenario iteration: each round's design NLP and worst-case
 search, listed; the tight-tolerance verification and any polish), the
 assessment of the paper's springs (worst-case search and re-simulations)
-and, with ``--trade``, the trade curve. The load average is recorded at
+and, with ``--trade-curve``, the trade curve (off by default, as in the
+command). Targets: 60 s without the trade curve, 120 s with it. The load average is recorded at
 start and end (other work shares the machine).
 """
 
@@ -36,12 +39,12 @@ def main() -> None:
     """Run the benchmark and write benchmarks/results/design.json."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--vm", action="store_true", help="CasADi's VM (default compiled C)")
-    ap.add_argument("--trade", action="store_true", help="also the trade curve")
+    ap.add_argument("--trade-curve", action="store_true", help="also the trade curve")
     args = ap.parse_args()
     problem = load_problem(ROOT / "problems" / "paper_4deg.yaml")
     load0 = os.getloadavg()
     tic = time.perf_counter()
-    r = run_design(problem, DesignOptions(compiled=not args.vm, trade=args.trade))
+    r = run_design(problem, DesignOptions(compiled=not args.vm, trade=args.trade_curve))
     total = time.perf_counter() - tic
     out = {
         "backend": "vm" if args.vm else "compiled",
@@ -61,12 +64,14 @@ def main() -> None:
         "energy_J": r.design.energy,
         "nominal_min_clearance_m": r.design.nominal_hazard.min_clearance_m,
         "worst_min_clearance_m": r.design.worst_hazard.min_clearance_m,
-        "target_s": 60.0,
+        "trade_curve": args.trade_curve,
+        "target_s": 120.0 if args.trade_curve else 60.0,
         "loadavg_start": load0,
         "loadavg_end": os.getloadavg(),
     }
     print(json.dumps(out, indent=2))
-    path = ROOT / "benchmarks" / "results" / "design.json"
+    path = ROOT / "benchmarks" / "results" / ("design_trade_curve.json" if args.trade_curve
+                                              else "design.json")
     path.write_text(json.dumps(out, indent=2) + "\n")
 
 

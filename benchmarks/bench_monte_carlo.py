@@ -6,6 +6,8 @@ model's C, about 1.5 min, cached by ``sepcasadi.runtime.compiler``)::
     python benchmarks/bench_monte_carlo.py           # ~8 min; writes results/monte_carlo.json
     python benchmarks/bench_monte_carlo.py --quick   # ~1 min: fewer samples, no n scaling, no Dask
     python benchmarks/bench_monte_carlo.py --scale 1000 10000 100000 --scale-compiled 1000 10000
+    python benchmarks/bench_monte_carlo.py --defaults  # ~2 min: the study's defaults only,
+                                                       # writes results/monte_carlo_defaults.json
 
 What it measures, all in one run on ``problems/paper_4deg.yaml`` with its
 ``dispersions`` (the same samples for every method):
@@ -39,6 +41,14 @@ What it measures, all in one run on ``problems/paper_4deg.yaml`` with its
    whether the per-sample results are identical to the local run;
    strap-on counts 2, 4, 6 (the paper's windward/leeward pair plus copies at
    other azimuths, VM batch runner: no compile per variant).
+
+``--defaults``: what ``sepcasadi monte-carlo`` does by default, side by side
+in one run, paired (each pair run back to back, the order alternated):
+``auto`` at n = 1000 with the kernels cached (rk4) against the VM path that
+``auto`` took before at n < 2000; ``--workers 2`` (threads in this
+process, the new local default) against one worker and against the same
+two workers on a Dask LocalCluster (``--scheduler``, the old path); the
+ratios and whether the per-sample results are identical.
 """
 
 from __future__ import annotations
@@ -230,7 +240,8 @@ def dask_check(problem, n: int, backend: str) -> list:
                       dashboard_address=None) as cluster:
         rows.append(study_rate(problem, n, 1, backend, runs, cluster.scheduler_address))
     rows.append(study_rate(problem, n, 2, backend, runs))
-    for row, where in zip(rows, ("local", "dask scheduler, 1 worker", "dask --workers 2"),
+    for row, where in zip(rows, ("local", "dask scheduler, 1 worker",
+                                 "--workers 2 (threads in this process)"),
                           strict=True):
         row["where"] = where
     for row, r in zip(rows, runs, strict=True):
@@ -238,6 +249,43 @@ def dask_check(problem, n: int, backend: str) -> list:
             np.array_equal(r.clearance_by_strapon, runs[0].clearance_by_strapon,
                            equal_nan=True) and r.parts == runs[0].parts)
     return rows
+
+
+def _paired(problem, a: dict, b: dict, n: int, repeats: int) -> dict:
+    """``run_monte_carlo`` with options ``a`` and ``b``, alternated ``repeats`` times:
+    median wall times, their ratio b / a, identical per-sample results?"""
+    walls: dict[str, list[float]] = {"a": [], "b": []}
+    last: dict = {}
+    for k in range(repeats):
+        for key in (("a", "b") if k % 2 == 0 else ("b", "a")):
+            opts = MonteCarloOptions(n=n, check=0, importance=0, **(a if key == "a" else b))
+            last[key], w, _ = _timed(lambda opts=opts: run_monte_carlo(problem, opts))
+            walls[key].append(w)
+    med = {k: float(np.median(v)) for k, v in walls.items()}
+    return {"a": {**a, "backend_used": last["a"].backend, "execution": last["a"].execution,
+                  "wall_s": walls["a"], "median_s": med["a"]},
+            "b": {**b, "backend_used": last["b"].backend, "execution": last["b"].execution,
+                  "wall_s": walls["b"], "median_s": med["b"]},
+            "n": n, "ratio_b_over_a": med["b"] / med["a"],
+            "identical": bool(np.array_equal(last["a"].clearance_by_strapon,
+                                             last["b"].clearance_by_strapon, equal_nan=True))}
+
+
+def defaults_check(problem, repeats: int = 3) -> dict:
+    """The study's defaults against the paths they replace (module docstring)."""
+    from dask.distributed import LocalCluster
+
+    run_monte_carlo(problem, MonteCarloOptions(n=8, backend="rk4", check=0, importance=0))
+    out = {"auto_small_n": _paired(problem, {"backend": "vm"}, {"backend": "auto"}, 1000,
+                                   repeats),
+           "threads_vs_one": _paired(problem, {"backend": "rk4"},
+                                     {"backend": "rk4", "workers": 2}, 4096, repeats)}
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster:
+        out["threads_vs_dask"] = _paired(
+            problem, {"backend": "rk4", "workers": 2, "scheduler": cluster.scheduler_address},
+            {"backend": "rk4", "workers": 2}, 4096, repeats)
+    return out
 
 
 def _azimuth_copy(cfg: dict, phi: float) -> dict:
@@ -277,7 +325,18 @@ def main() -> None:
     ap.add_argument("--scale-compiled", type=int, nargs="*", default=None,
                     help="n of the compiled (CVODES) study runs (default 1000)")
     ap.add_argument("--no-dask", action="store_true", help="skip the Dask check")
+    ap.add_argument("--defaults", action="store_true",
+                    help="only the study's defaults against what they replace")
+    ap.add_argument("--repeats", type=int, default=3, help="pairs per --defaults comparison")
     args = ap.parse_args()
+    if args.defaults:
+        res = {"machine": "2 cores shared with other sessions", "load_before": os.getloadavg(),
+               **defaults_check(load_problem(PROBLEM), args.repeats),
+               "load_after": os.getloadavg()}
+        path = OUT.with_name("monte_carlo_defaults.json")
+        path.write_text(json.dumps(res, indent=1), encoding="utf-8")
+        print(json.dumps(res, indent=1))
+        return
     quick = args.quick
     scale = args.scale if args.scale is not None else ([] if quick else [1000, 10000])
     scale_c = args.scale_compiled if args.scale_compiled is not None else (

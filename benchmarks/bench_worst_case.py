@@ -7,6 +7,9 @@ its C libraries, which are then cached by ``sepcasadi.export_c``)::
     python benchmarks/bench_worst_case.py             # writes benchmarks/results/worst_case.json
     python benchmarks/bench_worst_case.py --vm-only   # CasADi's VM only (no gcc)
     python benchmarks/bench_worst_case.py --study     # also the whole command (corners, margin)
+    python benchmarks/bench_worst_case.py --margin    # the whole command on paper_1p2deg.yaml,
+                                                      # its margin against the old probes;
+                                                      # writes results/worst_case_margin.json
 
 What is timed, all in the same run, for CasADi's virtual machine and for
 ``simulation.compiled: true`` (the evaluator on compiled C,
@@ -30,6 +33,14 @@ What is timed, all in the same run, for CasADi's virtual machine and for
   sample and margin;
 - with ``--study``: the whole ``sepcasadi worst-case`` study once, with its
   own breakdown (``timings_s``).
+
+``--margin``: ``run_worst_case`` on ``problems/paper_1p2deg.yaml`` (margin
+included, compiled), the current margin probes against the previous ones
+(every probe a full multistart, IPOPT's default ``acceptable_iter``, each
+IPOPT run to its optimum even once it collides),
+alternated ``--repeats`` times: wall times per phase, their ratios, the
+margin brackets, and the IPOPT evaluations (objective and gradient calls:
+the load-independent cost) of each.
 
 Medians over ``--repeats`` (the machine is shared with other work: the load
 average is recorded at start and end).
@@ -61,6 +72,8 @@ sys.path.insert(0, str(ROOT))
 from sepcasadi.problem.loader import load_problem  # noqa: E402
 from sepcasadi.runtime.settings import IntegratorSettings  # noqa: E402
 from sepcasadi.runtime.simulate import make_integrator, simulate  # noqa: E402
+from sepcasadi.solvers import formulation  # noqa: E402
+from sepcasadi.studies import worst_case_margin  # noqa: E402
 from sepcasadi.studies.worst_case import (  # noqa: E402
     WorstCaseOptions,
     build_search,
@@ -195,6 +208,80 @@ def bench_variant(compiled: bool, repeats: int, study: bool) -> dict[str, Any]:
     return out
 
 
+class _Tally:
+    """Counts IPOPT's objective and gradient evaluations of every WorstCaseNLP.solve."""
+
+    def __init__(self) -> None:
+        self.f = self.grad = self.solves = 0
+
+    def __enter__(self) -> _Tally:
+        self._orig = formulation.WorstCaseNLP.solve
+        tally = self
+
+        def solve(nlp: Any, *args: Any, **kw: Any) -> Any:
+            sol = tally._orig(nlp, *args, **kw)
+            tally.solves += 1
+            tally.f += sol.evaluations.get("n_call_nlp_f", 0)
+            tally.grad += sol.evaluations.get("n_call_nlp_grad_f", 0)
+            return sol
+
+        formulation.WorstCaseNLP.solve = solve  # type: ignore[method-assign]
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        formulation.WorstCaseNLP.solve = self._orig  # type: ignore[method-assign]
+
+
+def _previous_margin_probes() -> Callable[[], None]:
+    """Make the margin probe as before (no colliding-start shortcut, IPOPT's default
+    acceptable_iter, no stop at the first colliding iterate); returns the undo."""
+    prober, wcm = worst_case_margin.MarginProber, worst_case_margin
+    saved = (prober._colliding_start, dict(wcm.MARGIN_IPOPT), wcm.MARGIN_STOP_BELOW)
+    prober._colliding_start = lambda self, s, starts: None  # type: ignore[method-assign]
+    wcm.MARGIN_IPOPT.clear()
+    wcm.MARGIN_STOP_BELOW = None
+
+    def undo() -> None:
+        prober._colliding_start = saved[0]  # type: ignore[method-assign]
+        wcm.MARGIN_IPOPT.update(saved[1])
+        wcm.MARGIN_STOP_BELOW = saved[2]
+
+    return undo
+
+
+def bench_margin(repeats: int) -> dict[str, Any]:
+    """The whole study on paper_1p2deg.yaml, current margin against the previous probes."""
+    problem = load_problem(ROOT / "problems" / "paper_1p2deg.yaml")
+    opts = WorstCaseOptions(compiled=True)
+    run_worst_case(problem, WorstCaseOptions(compiled=True, margin=False))  # warm the cache
+    runs: dict[str, list[dict[str, Any]]] = {"previous": [], "current": []}
+    for k in range(max(1, repeats)):
+        for key in (("previous", "current") if k % 2 == 0 else ("current", "previous")):
+            undo = _previous_margin_probes() if key == "previous" else (lambda: None)
+            try:
+                with _Tally() as tally:
+                    t0 = time.perf_counter()
+                    r = run_worst_case(problem, opts)
+                    wall = time.perf_counter() - t0
+            finally:
+                undo()
+            m = r.margin
+            runs[key].append({"wall_s": wall, "phases_s": dict(r.timings_s),
+                              "margin": m.margin if m else None,
+                              "s_collision": m.s_collision if m else None,
+                              "probes": len(m.steps) if m else 0,
+                              "worst_min_clearance_m": r.worst_value,
+                              "ipopt_solves": tally.solves, "ipopt_f_calls": tally.f,
+                              "ipopt_grad_calls": tally.grad})
+    med = {k: {"wall_s": statistics.median(x["wall_s"] for x in v),
+               "margin_s": statistics.median(x["phases_s"]["margin_s"] for x in v)}
+           for k, v in runs.items()}
+    return {"problem": "problems/paper_1p2deg.yaml", "runs": runs, "median": med,
+            "ratio_current_over_previous": {
+                k: med["current"][k] / med["previous"][k] for k in ("wall_s", "margin_s")},
+            "target_s": 10.0}
+
+
 def machine() -> dict[str, Any]:
     """Where it ran."""
     return {"platform": platform.platform(), "python": platform.python_version(),
@@ -208,9 +295,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeats", type=int, default=9, help="timing repeats (median)")
     ap.add_argument("--vm-only", action="store_true", help="skip the compiled variant")
     ap.add_argument("--study", action="store_true", help="also time the whole study once")
+    ap.add_argument("--margin", action="store_true",
+                    help="only the whole study on paper_1p2deg.yaml, margin old against new")
     ap.add_argument("--out", type=Path, default=RESULTS, help="JSON output file")
     args = ap.parse_args(argv)
     load_start = os.getloadavg()
+    if args.margin:
+        res = {"date": time.strftime("%Y-%m-%d %H:%M"), "machine": machine(),
+               "load_average_start": load_start, **bench_margin(args.repeats),
+               "load_average_end": os.getloadavg()}
+        out = args.out if args.out != RESULTS else RESULTS.with_name("worst_case_margin.json")
+        out.write_text(json.dumps(res, indent=2) + "\n")
+        print(json.dumps({k: res[k] for k in ("median", "ratio_current_over_previous",
+                                              "load_average_start", "load_average_end")},
+                         indent=2))
+        return 0
     variants = [False] if args.vm_only else [False, True]
     results = {("compiled" if c else "vm"): bench_variant(c, args.repeats, args.study)
                for c in variants}
