@@ -84,6 +84,13 @@ def _worst_case_options(problem: Problem, args: argparse.Namespace) -> Any:
 
 
 def _design_options(problem: Problem, args: argparse.Namespace) -> Any:
+    d = problem.design
+    if args.trade_curve and d is not None and not d.trade_margins_m:
+        raise ProblemError(f"{args.problem}: --trade-curve: design.trade_margins_m is empty "
+                           "(no margins to solve)")
+    if args.trade_curve and d is not None and d.objective != "energy":
+        raise ProblemError(f"{args.problem}: --trade-curve: the trade curve is of least "
+                           f"energy; design.objective is {d.objective!r}")
     options = importlib.import_module("sepcasadi.studies.design").DesignOptions
     return options(trade=args.trade_curve)
 

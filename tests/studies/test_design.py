@@ -221,6 +221,16 @@ def test_trade_curve_only_with_the_flag(tmp_path, flag):
         assert len(rows) == 3  # header and the two margins
 
 
+def test_trade_curve_flag_without_margins_is_bad_input(tmp_path, capsys):
+    out = tmp_path / "out"
+    argv = ["design", str(VER / "design_infeasible.yaml"), "--out", str(out), "--quiet",
+            "--trade-curve"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--trade-curve: design.trade_margins_m is empty" in err[0]
+    assert not out.exists()
+
+
 @pytest.mark.slow
 def test_trade_curve_point_beyond_the_bounds_is_infeasible_not_a_design():
     sets = ["design.requirements.min_clearance_m=0.15", "design.trade_margins_m=[0.25]"]
