@@ -255,17 +255,19 @@ def _paired(problem, a: dict, b: dict, n: int, repeats: int) -> dict:
     """``run_monte_carlo`` with options ``a`` and ``b``, alternated ``repeats`` times:
     median wall times, their ratio b / a, identical per-sample results?"""
     walls: dict[str, list[float]] = {"a": [], "b": []}
+    cpus: dict[str, list[float]] = {"a": [], "b": []}
     last: dict = {}
     for k in range(repeats):
         for key in (("a", "b") if k % 2 == 0 else ("b", "a")):
             opts = MonteCarloOptions(n=n, check=0, importance=0, **(a if key == "a" else b))
-            last[key], w, _ = _timed(lambda opts=opts: run_monte_carlo(problem, opts))
+            last[key], w, c = _timed(lambda opts=opts: run_monte_carlo(problem, opts))
             walls[key].append(w)
+            cpus[key].append(c)
     med = {k: float(np.median(v)) for k, v in walls.items()}
     return {"a": {**a, "backend_used": last["a"].backend, "execution": last["a"].execution,
-                  "wall_s": walls["a"], "median_s": med["a"]},
+                  "wall_s": walls["a"], "cpu_s_main": cpus["a"], "median_s": med["a"]},
             "b": {**b, "backend_used": last["b"].backend, "execution": last["b"].execution,
-                  "wall_s": walls["b"], "median_s": med["b"]},
+                  "wall_s": walls["b"], "cpu_s_main": cpus["b"], "median_s": med["b"]},
             "n": n, "ratio_b_over_a": med["b"] / med["a"],
             "identical": bool(np.array_equal(last["a"].clearance_by_strapon,
                                              last["b"].clearance_by_strapon, equal_nan=True))}

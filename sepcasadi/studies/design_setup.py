@@ -217,7 +217,7 @@ def build_design(problem: Problem, model: Model, box: UncertainBox,
 
 
 def worst_case_family(setup: DesignSetup, x: np.ndarray, clear_shift: float | None = None,
-                      tipoff_target: float | None = None) -> EntryFamily:
+                      tipoff_target: float | None = None, screen: bool = True) -> EntryFamily:
     """The hazard entries as functions of the box point ``w`` at the fixed design ``x``.
 
     With ``clear_shift`` given, each strap-on's clearance when clear plus
@@ -228,7 +228,8 @@ def worst_case_family(setup: DesignSetup, x: np.ndarray, clear_shift: float | No
     entries ``target + (L - r) c`` and ``target + (L + r) c`` (``c =``
     :data:`TIPOFF_LENGTH` ``/ L``): at least ``target`` exactly when
     ``|r| <= L``. Entry ``e`` is selected by the one-hot ``q = e_e``; the
-    screening Function linearises every entry (forward sensitivities in ``w``).
+    screening Function linearises every entry (forward sensitivities in ``w``;
+    ``screen=False``: none, its symbolic Jacobian is not built, ~0.5 s).
     """
     ev = setup.evaluator
     ev_w = make_evaluator(setup.model, ev.grid, setup.box.names, ev.settings,
@@ -254,8 +255,8 @@ def worst_case_family(setup: DesignSetup, x: np.ndarray, clear_shift: float | No
     n = entries.size1()
     q = ca.MX.sym("q", n)
     objective = ca.Function("hazard_entry", [w, q], [ca.dot(q, values(w))], ["theta", "q"], ["y"])
-    screen = ca.Function("screen", [w], [entries, ca.jacobian(entries, w)], ["theta"],
-                         ["c", "jac"])
+    lin = (ca.Function("screen", [w], [entries, ca.jacobian(entries, w)], ["theta"],
+                       ["c", "jac"]) if screen else None)
     return EntryFamily(objective=objective, values=values, q_table=np.eye(n),
                        constant=structurally_constant(values), labels=tuple(labels),
-                       screen=screen, screen_entries=tuple(range(n)))
+                       screen=lin, screen_entries=tuple(range(n)) if screen else ())

@@ -77,7 +77,7 @@ def worst_at(setup: DesignSetup, x: np.ndarray, known: Sequence[np.ndarray] = ()
     box = setup.box
     r_clear = setup.design.requirements.clearance_at_clear_m
     shift = None if r_clear is None or target is None else target - r_clear
-    family = worst_case_family(setup, x, shift, target)
+    family = worst_case_family(setup, x, shift, target, screen=opts.n_screen_starts > 0)
     nominal = box.clip(box.nominal)
     starts = [Start(box.clip(w), f"scenario {i}") for i, w in enumerate(known)]
     n_points, best_corner = 0, None
