@@ -26,13 +26,15 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
 import time
 from pathlib import Path
 
-from sepcasadi.problem.loader import load_problem
-from sepcasadi.studies.design import DesignOptions, run_design
-
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))  # this checkout's package, not an installed one
+
+from sepcasadi.problem.loader import load_problem  # noqa: E402
+from sepcasadi.studies.design import DesignOptions, run_design  # noqa: E402
 
 
 def main() -> None:

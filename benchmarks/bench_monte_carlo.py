@@ -68,6 +68,7 @@ from scipy.integrate import solve_ivp
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "benchmarks"))
+sys.path.insert(0, str(ROOT))  # this checkout's package, not an installed one
 
 from numpy_model import NumpyModel  # noqa: E402
 
