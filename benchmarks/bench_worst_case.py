@@ -35,9 +35,9 @@ What is timed, all in the same run, for CasADi's virtual machine and for
   own breakdown (``timings_s``).
 
 ``--margin``: ``run_worst_case`` on ``problems/paper_1p2deg.yaml`` (margin
-included, compiled), the current margin probes against the previous ones
-(every probe a full multistart, IPOPT's default ``acceptable_iter``, each
-IPOPT run to its optimum even once it collides),
+included, compiled), the current search against the previous one (every
+margin probe a full multistart, each IPOPT run to its optimum even once it
+collides, IPOPT's default ``acceptable_iter`` everywhere),
 alternated ``--repeats`` times: wall times per phase, their ratios, the
 margin brackets, and the IPOPT evaluations (objective and gradient calls:
 the load-independent cost) of each.
@@ -73,7 +73,7 @@ from sepcasadi.problem.loader import load_problem  # noqa: E402
 from sepcasadi.runtime.settings import IntegratorSettings  # noqa: E402
 from sepcasadi.runtime.simulate import make_integrator, simulate  # noqa: E402
 from sepcasadi.solvers import formulation  # noqa: E402
-from sepcasadi.studies import worst_case_margin  # noqa: E402
+from sepcasadi.studies import worst_case, worst_case_margin  # noqa: E402
 from sepcasadi.studies.worst_case import (  # noqa: E402
     WorstCaseOptions,
     build_search,
@@ -233,18 +233,22 @@ class _Tally:
 
 
 def _previous_margin_probes() -> Callable[[], None]:
-    """Make the margin probe as before (no colliding-start shortcut, IPOPT's default
-    acceptable_iter, no stop at the first colliding iterate); returns the undo."""
+    """Make the study search as before: the margin probes without the colliding-start
+    shortcut and the stop at the first colliding iterate, and IPOPT's default
+    acceptable_iter in every search; returns the undo."""
     prober, wcm = worst_case_margin.MarginProber, worst_case_margin
-    saved = (prober._colliding_start, dict(wcm.MARGIN_IPOPT), wcm.MARGIN_STOP_BELOW)
+    saved = (prober._colliding_start, dict(wcm.MARGIN_IPOPT), wcm.MARGIN_STOP_BELOW,
+             dict(worst_case.SEARCH_IPOPT))
     prober._colliding_start = lambda self, s, starts: None  # type: ignore[method-assign]
     wcm.MARGIN_IPOPT.clear()
     wcm.MARGIN_STOP_BELOW = None
+    worst_case.SEARCH_IPOPT.clear()
 
     def undo() -> None:
         prober._colliding_start = saved[0]  # type: ignore[method-assign]
         wcm.MARGIN_IPOPT.update(saved[1])
         wcm.MARGIN_STOP_BELOW = saved[2]
+        worst_case.SEARCH_IPOPT.update(saved[3])
 
     return undo
 

@@ -130,6 +130,13 @@ def _metric_and_family(problem: Problem, model: Model, ev: Evaluator,
     return metric, hazard_family(ev, strapons, opts.objective, labels=labels)
 
 
+#: IPOPT settings of the study's search over :data:`~sepcasadi.solvers.formulation.
+#: DEFAULT_IPOPT`: stop after 3 iterations at the acceptable level (IPOPT's 15 were 15 of
+#: each start's ~19 iterations on the paper problem, the objective moving in its 5th
+#: digit: the worst points are vertices, which the starts' own values already bound).
+SEARCH_IPOPT = {"ipopt.acceptable_iter": 3}
+
+
 def build_search(problem: Problem, options: WorstCaseOptions | None = None,
                  model: Model | None = None) -> SearchSetup:
     """Model, box, evaluator, metric, entries and the NLP (no IPOPT run)."""
@@ -152,7 +159,7 @@ def build_search(problem: Problem, options: WorstCaseOptions | None = None,
         raise NumericalFailure(f"simulation.compiled: {exc}") from None
     metric, family = _metric_and_family(problem, model, ev, opts, strapons)
     nlp = build_worst_case_nlp(family.objective, box, family.q_table[0],
-                               ipopt_options=opts.ipopt)
+                               ipopt_options={**SEARCH_IPOPT, **(opts.ipopt or {})})
     return SearchSetup(model, box, ev, metric, strapons, family, nlp)
 
 
