@@ -41,9 +41,11 @@ Infeasible. If the NLP finds no design within the bounds, the largest
 margin the bounds allow (over the same scenarios, within the other
 requirements) is solved for and reported with ``feasible: False``.
 
-Trade curve. The margins of ``design.trade_margins_m`` are solved nearest
-the study's own first, each warm-started from the nearest converged design
-(with every box point found so far as a scenario); if IPOPT does not
+Trade curve (``DesignOptions.trade``, ``--trade-curve``; off by default: it
+takes several times the design's own time). The margins of
+``design.trade_margins_m`` are solved nearest the study's own first, each
+warm-started from the nearest converged design (with every box point found
+so far as a scenario); if IPOPT does not
 converge, the design halfway between is solved first (continuation in the
 margin, two halvings at most). Each solve tries the warm start, the best
 candidate start (default and cautious settings), then trust-region solves
@@ -67,11 +69,12 @@ from sepcasadi.model.build import build_model
 from sepcasadi.problem.schema import Problem
 from sepcasadi.runtime.hazard import HazardEvaluator, hazard_metric
 from sepcasadi.runtime.progress import SILENT, Progress
-from sepcasadi.runtime.settings import IntegratorSettings
+from sepcasadi.runtime.settings import IntegratorSettings, use_compiled
 from sepcasadi.runtime.simulate import make_simulator
 from sepcasadi.solvers.box import UncertainBox, uncertainty_box
 from sepcasadi.solvers.design_nlp import DesignSolution, build_design_nlp
 from sepcasadi.solvers.formulation import SUCCESS_STATUSES
+from sepcasadi.studies.compile_notice import compile_step
 from sepcasadi.studies.design_loop import Loop, LoopOutcome, robust_loop
 from sepcasadi.studies.design_result import (
     Assessment,
@@ -79,7 +82,12 @@ from sepcasadi.studies.design_result import (
     DesignResult,
     TradePoint,
 )
-from sepcasadi.studies.design_setup import TIPOFF_LENGTH, DesignSetup, build_design
+from sepcasadi.studies.design_setup import (
+    TIPOFF_LENGTH,
+    DesignSetup,
+    build_design,
+    design_outputs,
+)
 from sepcasadi.studies.design_tipoff import TipoffCheck
 from sepcasadi.studies.design_worst import worst_at
 from sepcasadi.studies.worst_case import accurate_simulation
@@ -270,7 +278,10 @@ def run_design(problem: Problem, options: DesignOptions | None = None,
     tic = time.perf_counter()
     problem = _with_compiled(problem, opts.compiled)
     model = build_model(problem)
+    done = compile_step(progress, "the design evaluator", model,
+                        design_outputs(problem, model), use_compiled(problem.simulation.compiled))
     setup = build_design(problem, model, _box(problem, model), opts.search)
+    done()
     verifier = _Verifier(problem, setup)
     loop = Loop.of(setup, opts, progress)
     x_paper = np.clip(setup.x_of(model.params.nominal()), setup.functions.lower,
@@ -302,7 +313,8 @@ def run_design(problem: Problem, options: DesignOptions | None = None,
 
     tic = time.perf_counter()
     trade = ()
-    if opts.trade and d.trade_margins_m and loop.kind == "energy":
+    trade_computed = bool(opts.trade and d.trade_margins_m and loop.kind == "energy")
+    if trade_computed:
         trade = _trade(loop, verifier, d.trade_margins_m, (required, out.x), out.scenarios,
                        opts.max_polish, progress)
     clock["trade_s"] = time.perf_counter() - tic
@@ -317,4 +329,5 @@ def run_design(problem: Problem, options: DesignOptions | None = None,
         steps=tuple(out.steps), trade=trade, robust=bool(setup.box.names),
         search_settings=opts.search, verify_settings=IntegratorSettings.of(verifier.sim),
         solver=MappingProxyType(loop.solver_info(out)), timings_s=MappingProxyType(clock),
-        requirements=MappingProxyType(d.requirements.model_dump()))
+        requirements=MappingProxyType(d.requirements.model_dump()),
+        trade_computed=trade_computed)

@@ -80,6 +80,7 @@ from sepcasadi.solvers.entries import entry_family
 from sepcasadi.solvers.formulation import EntryFamily, WorstCaseNLP, build_worst_case_nlp
 from sepcasadi.solvers.hazard_entries import hazard_family
 from sepcasadi.solvers.multistart import SearchResult, Start, multistart, screen_starts
+from sepcasadi.studies.compile_notice import compile_step
 from sepcasadi.studies.heuristic import heuristic_multipliers
 from sepcasadi.studies.nominal import beta_limits
 from sepcasadi.studies.worst_case_checks import (
@@ -145,6 +146,13 @@ def _metric_and_family(problem: Problem, model: Model, ev: Evaluator,
     return metric, hazard_family(ev, strapons, opts.objective, labels=labels)
 
 
+#: IPOPT settings of the study's search over :data:`~sepcasadi.solvers.formulation.
+#: DEFAULT_IPOPT`: stop after 3 iterations at the acceptable level (IPOPT's 15 were 15 of
+#: each start's ~19 iterations on the paper problem, the objective moving in its 5th
+#: digit: the worst points are vertices, which the starts' own values already bound).
+SEARCH_IPOPT = {"ipopt.acceptable_iter": 3}
+
+
 def build_search(problem: Problem, options: WorstCaseOptions | None = None,
                  model: Model | None = None) -> SearchSetup:
     """Model, box, evaluator, metric, entries and the NLP (no IPOPT run)."""
@@ -167,7 +175,7 @@ def build_search(problem: Problem, options: WorstCaseOptions | None = None,
         raise NumericalFailure(f"simulation.compiled: {exc}") from None
     metric, family = _metric_and_family(problem, model, ev, opts, strapons)
     nlp = build_worst_case_nlp(family.objective, box, family.q_table[0],
-                               ipopt_options=opts.ipopt)
+                               ipopt_options={**SEARCH_IPOPT, **(opts.ipopt or {})})
     return SearchSetup(model, box, ev, metric, strapons, family, nlp)
 
 
@@ -345,7 +353,13 @@ def run_worst_case(problem: Problem, options: WorstCaseOptions | None = None,
     opts = options or WorstCaseOptions()
     clock: dict[str, float] = {}
     tic = time.perf_counter()
-    setup = build_search(problem, opts)
+    model = build_model(problem)
+    compiled = use_compiled(problem.simulation.compiled if opts.compiled is None
+                            else opts.compiled)
+    done = compile_step(progress, "the worst-case evaluator", model,
+                        _compiled_outputs(model, opts), compiled)
+    setup = build_search(problem, opts, model)
+    done()
     box, ev, model = setup.box, setup.evaluator, setup.model
     sim_acc = accurate_simulation(problem.simulation)
     try:
