@@ -5,7 +5,8 @@ On the paper's files (both aero readings, both incidences), ``collision``,
 are the reference; the heuristic's nominal case, the critical slope at the
 file's own slopes, the worst case's accurate run of the nominal, ``codegen``'s
 verification run, the API's ``clearance_gradient`` and a one-sample Monte
-Carlo at the nominal (VM backend) must give the same, to 1e-9 m. Each of them
+Carlo at the nominal (VM backend) must give the same, to 1e-9 m (the Monte
+Carlo to its own integration settings' accuracy). Each of them
 once computed its own variant (a whole-run minimum, a window minimum, any
 contact a collision); a return to one of those fails here.
 """
@@ -109,8 +110,9 @@ def test_monte_carlo_one_sample_at_the_nominal(case):
     got = {"collision": bool(v.collision.any()), "verdict": str(v.verdict[0]),
            "bodies": {s: float(res.clearance_by_strapon[0, j])
                       for j, s in enumerate(res.strapons)}}
-    # the VM backend integrates with the batch settings (its own tolerances and grid):
-    # the same verdict, and the clearance to its integration accuracy
+    # the Monte Carlo integrates with its batch settings (its own tolerances and grid;
+    # studies.monte_carlo_batch.BATCH_SETTINGS): the same verdict, the clearance to that
+    # integration's accuracy (2e-6 m measured on the estimate reading's deep contact)
     assert got["collision"] is ref.collision and got["verdict"] == ref.verdict
     for b in ref.bodies:
-        assert got["bodies"][b.name] == pytest.approx(b.min_clearance_m, abs=1e-6), b.name
+        assert got["bodies"][b.name] == pytest.approx(b.min_clearance_m, abs=1e-5), b.name

@@ -30,7 +30,9 @@ from sepcasadi.studies.worst_case import WorstCaseOptions, run_worst_case
 from sepcasadi.studies.worst_case_checks import study_status
 from tests.conftest import PROBLEMS
 
-PAPER_1P2 = PROBLEMS / "paper_1p2deg.yaml"
+# the paper at 1.2 deg on the estimate reading: its 25 % adverse strap-ons touch each other
+# after both are clear of the core
+PAPER_1P2 = PROBLEMS / "paper_1p2deg_estimate.yaml"
 # A problem whose nominal case collides: the paper's configuration on the finless
 # geometric estimate of the free bodies.
 NOMINAL_COLLIDES = PROBLEMS / "paper_4deg_estimate.yaml"
