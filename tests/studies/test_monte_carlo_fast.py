@@ -22,7 +22,9 @@ from sepcasadi.studies.monte_carlo_eval import sample_evaluator
 from sepcasadi.studies.monte_carlo_fast import FastGrid, fast_runner
 from tests.conftest import PROBLEMS
 
-PAPER = PROBLEMS / "paper_4deg.yaml"
+# the estimate reading: its samples contact the core, so contact times and deep
+# minima are there to compare (the inferred reading's minima sit at release)
+PAPER = PROBLEMS / "paper_4deg_estimate.yaml"
 N = 12
 AFT_EDGE = {"aft frustum", "aft rim", "base corner"}
 

@@ -404,8 +404,10 @@ def test_study_fails_rather_than_report_an_unconverged_search(short_problem):
 
 @pytest.mark.slow
 def test_cli_on_the_paper_problem(tmp_path):
+    """The estimate reading (its nominal collides)."""
     out = tmp_path / "wc"
-    assert main(["worst-case", str(PROBLEMS / "paper_4deg.yaml"), "--out", str(out)]) == 0
+    assert main(["worst-case", str(PROBLEMS / "paper_4deg_estimate.yaml"), "--out",
+                 str(out)]) == 0
     s = json.loads((out / "summary.json").read_text())
     for key in ("command", "problem", "version", "elapsed_s", "collision", "min_clearance_m",
                 "bodies", "worst_min_clearance_m", "multipliers", "nominal_min_clearance_m",
