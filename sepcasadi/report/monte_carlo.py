@@ -10,6 +10,11 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
+from sepcasadi.report.monte_carlo_importance import (
+    console_lines,
+    estimate_summary,
+    importance_summary,
+)
 from sepcasadi.runtime.verdict import CORE_CONTACT, PAIR_AFTER_CLEAR, PAIR_BEFORE_CLEAR
 from sepcasadi.studies.monte_carlo import MonteCarloResult
 from sepcasadi.studies.monte_carlo_verdict import FAILED, NONE, REQUIREMENT
@@ -74,32 +79,6 @@ def _finite(x: float) -> float | None:
     return x if math.isfinite(x) else None
 
 
-def _importance_summary(result: MonteCarloResult) -> dict[str, Any] | None:
-    imp = result.importance
-    if imp is None:
-        return None
-    d = imp.design
-    return {"n": imp.n, "proposal_failures": imp.failures, "p_collision": imp.p_collision,
-            "p_collision_ci95": list(imp.p_collision_ci95), "effective_n": imp.effective_n,
-            "design_point_beta": d.beta, "design_point_clearance_m": d.clearance_m,
-            "design_point_z": dict(zip(_entry_labels(result), map(float, d.z), strict=False)),
-            "direction_fit_r2": d.fit_r2, "line_search_runs": d.runs,
-            "method": "mean shift to the FORM design point (linear fit of the plain samples "
-                      "for the direction, secant on the limit state for the distance); "
-                      "normal-approximation 95 % interval"}
-
-
-def _entry_labels(result: MonteCarloResult) -> list[str]:
-    """One label per dispersion entry: its first parameter (a group: '+ k more')."""
-    labels, seen = [], set()
-    for name, k in zip(result.names, result.entry_of, strict=True):
-        if k not in seen:
-            seen.add(k)
-            more = result.entry_of.count(k) - 1
-            labels.append(name + (f" + {more} more" if more else ""))
-    return labels
-
-
 def _by_class(st: Any) -> dict[str, Any]:
     return {k: {"count": c.count, "p": c.p, "ci95": list(c.ci95), "upper95": c.upper95}
             for k, c in st.failures_by_class.items()}
@@ -139,7 +118,8 @@ def monte_carlo_summary(result: MonteCarloResult) -> dict[str, Any]:
         "p_collision": st.p_collision,
         "p_collision_ci95": list(st.p_collision_ci95),
         "p_collision_upper95": st.p_collision_upper95,
-        "importance_sampling": _importance_summary(result),
+        "p_failure": estimate_summary(result.estimate),
+        "importance_sampling": importance_summary(result.importance),
         "clearance_quantiles_m": {k: _finite(v) for k, v in st.clearance_quantiles_m.items()},
         "influence_spearman": dict(st.influence),
         "dispersed_parameters": list(result.names),
@@ -248,11 +228,7 @@ def console_monte_carlo(result: MonteCarloResult) -> list[str]:
         a = result.accuracy
         lines.append(f"accuracy: clearance within {a.max_clearance_diff_m:.2g} m of the accurate "
                      f"re-run on {a.n} samples")
-    if result.importance is not None:
-        imp = result.importance
-        lines.append(f"importance sampling ({imp.n} samples, beta {imp.design.beta:.2f}): "
-                     f"p = {imp.p_collision:.3g}, 95 % CI [{imp.p_collision_ci95[0]:.3g}, "
-                     f"{imp.p_collision_ci95[1]:.3g}]")
+    lines.extend(console_lines(result.estimate, result.importance))
     if st.influence:
         name, rho = st.influence[0]
         lines.append(f"most influential: {name} (Spearman {rho:+.2f})")

@@ -40,7 +40,7 @@ from scipy.stats import norm
 #: IPOPT settings of both NLPs (quiet; limited-memory Hessian; see module)
 IPOPT_DEFAULTS: dict[str, Any] = {
     "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-    "ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": 200,
+    "ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": 100,
     "ipopt.tol": 1e-8, "ipopt.constr_viol_tol": 1e-7,
 }
 

@@ -19,8 +19,11 @@ failure``), its hazard minimum clearance below ``dispersions.requirement_m``,
 or its integration failed; ``failures_by_class`` counts each, and pair
 contacts after both are clear are counted whether they fail or not. After the run the
 first ``check`` samples are re-run accurately
-(:mod:`sepcasadi.studies.monte_carlo_check`). With no failure, an
-importance-sampling estimate follows (:mod:`sepcasadi.studies.monte_carlo_rare`).
+(:mod:`sepcasadi.studies.monte_carlo_check`). With fewer than
+:data:`~sepcasadi.studies.monte_carlo_estimate.PLAIN_ENOUGH` failures, the
+design point of every failure mode (FORM by IPOPT) and an importance-sampling
+estimate around them follow (:mod:`sepcasadi.studies.monte_carlo_importance`);
+``estimate`` is the one answer (:mod:`sepcasadi.studies.monte_carlo_estimate`).
 """
 
 from __future__ import annotations
@@ -31,7 +34,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.special import ndtr
 
 from sepcasadi.errors import ProblemError
 from sepcasadi.model.model import VerdictRules
@@ -42,6 +44,11 @@ from sepcasadi.runtime.verdict import definitions
 from sepcasadi.studies.monte_carlo_batch import resolve_backend
 from sepcasadi.studies.monte_carlo_check import AccuracyCheck, accuracy_check
 from sepcasadi.studies.monte_carlo_dask import run_on_dask
+from sepcasadi.studies.monte_carlo_estimate import (
+    PLAIN_ENOUGH,
+    FailureEstimate,
+    failure_estimate,
+)
 from sepcasadi.studies.monte_carlo_eval import (
     ARRAYS,
     ChunkResult,
@@ -49,11 +56,7 @@ from sepcasadi.studies.monte_carlo_eval import (
     sample_evaluator,
 )
 from sepcasadi.studies.monte_carlo_fast import RK4_CHUNK
-from sepcasadi.studies.monte_carlo_rare import (
-    ImportanceEstimate,
-    design_point,
-    importance_estimate,
-)
+from sepcasadi.studies.monte_carlo_importance import ImportanceResult, run_importance
 from sepcasadi.studies.monte_carlo_stats import MonteCarloStats, monte_carlo_stats
 from sepcasadi.studies.monte_carlo_verdict import ChunkVerdict, judge, strapon_pairs
 
@@ -66,7 +69,7 @@ class MonteCarloOptions:
     :func:`~sepcasadi.studies.monte_carlo_batch.resolve_backend`) | ``rk4``
     (:mod:`~sepcasadi.studies.monte_carlo_fast`) | ``compiled`` | ``vm``; ``check``: samples re-run
     accurately; ``importance``: importance samples (None: as many as ``n``
-    when no plain sample fails, else none; 0: never).
+    when fewer than ``PLAIN_ENOUGH`` plain samples fail, else none; 0: never).
     """
 
     n: int | None = None
@@ -121,7 +124,12 @@ class MonteCarloResult:
     units: tuple[str, ...]  # per name, its unit
     definitions: dict[str, Any]  # the verdict's (runtime.verdict.definitions) and the failures'
     accuracy: AccuracyCheck | None = None
-    importance: ImportanceEstimate | None = None
+    importance: ImportanceResult | None = None
+
+    @property
+    def estimate(self) -> FailureEstimate:
+        """The one ``p_failure``: plain or importance sampling (see module)."""
+        return failure_estimate(self.stats, self.importance)
 
     @property
     def verdict(self) -> ChunkVerdict:
@@ -200,25 +208,10 @@ def _merge(done: list[ChunkResult]) -> dict[str, np.ndarray | tuple]:
     return out
 
 
-def _importance(problem: Problem, ev: SampleEvaluator, opts: MonteCarloOptions, source: str,
-                seed: int, n_is: int, plain: dict, progress: Progress
-                ) -> ImportanceEstimate | None:
-    req = problem.dispersions.requirement_m
-    plan = ev.plan
-
-    def clearance_of(z: np.ndarray) -> tuple[float, bool]:
-        values = plan.values(plan.deviations_of(ndtr(z[None, :])))
-        r = ev.evaluate(np.array([-1]), values)
-        return float(np.min(r.clearance)), bool(verdict_of(ev, r).fails[0])
-
-    z = plan.normals(seed, 0, len(plain["index"]))  # the plain run is complete: 0 .. n-1
-    clear = np.min(plain["clearance"], axis=1)
-    design = design_point(z, clear, req, clearance_of, plan.random_entries)
-    done, cut = _run(problem, ev, opts, source, seed, n_is, progress, design.z)
-    if cut or not done:
-        return None  # interrupted: no estimate rather than one on fewer samples than asked
-    res = _merge(done)
-    return importance_estimate(verdict_of(ev, res).fails, res["log_weight"], design)
+def _importance(ev: SampleEvaluator, opts: MonteCarloOptions, seed: int, n_is: int,
+                plain: dict, progress: Progress) -> ImportanceResult | None:
+    size = opts.chunk or (RK4_CHUNK if ev.runner.backend == "rk4" else 50)
+    return run_importance(ev, seed, n_is, ChunkResult(**plain), verdict_of, progress, size)
 
 
 def run_monte_carlo(problem: Problem, options: MonteCarloOptions | None = None,
@@ -251,10 +244,11 @@ def run_monte_carlo(problem: Problem, options: MonteCarloOptions | None = None,
     fails = verdict.fails
     per_sample = np.min(res["clearance"], axis=1)
     check = None if partial else accuracy_check(ev, ChunkResult(**res), opts.check)
-    n_is = opts.importance if opts.importance is not None else (0 if fails.any() else n)
+    few = np.count_nonzero(fails) < PLAIN_ENOUGH
+    n_is = opts.importance if opts.importance is not None else (n if few else 0)
     rare = None
     if n_is > 0 and not partial:
-        rare = _importance(problem, ev, opts, str(source), seed, n_is, res, progress)
+        rare = _importance(ev, opts, seed, n_is, res, progress)
     return MonteCarloResult(
         problem.name, ev.plan.names, ev.model.strapon_names, seed, n,
         res["index"], res["values"], res["clearance"], res["t_clearance"], res["t_contact"],

@@ -38,7 +38,7 @@ class ChunkResult:
     """Per-sample results of one chunk (rows in sample order); NaN where failed.
 
     ``log_weight`` is each sample's log likelihood ratio (0 for plain
-    sampling; importance sampling, :mod:`sepcasadi.studies.monte_carlo_rare`).
+    sampling; importance sampling, :mod:`sepcasadi.studies.monte_carlo_importance`).
     """
 
     index: np.ndarray  # (m,) sample numbers

@@ -48,12 +48,13 @@ from scipy.special import ndtr
 from scipy.stats import norm
 
 from sepcasadi import names
+from sepcasadi.errors import CompileError
 from sepcasadi.model.model import Model
 from sepcasadi.problem.schema import Problem
 from sepcasadi.runtime.evaluator import Evaluator, make_evaluator
 from sepcasadi.runtime.hazard import hazard_metric
 from sepcasadi.runtime.hazard_grid import GridHazardMetric, hazard_function
-from sepcasadi.runtime.settings import IntegratorSettings
+from sepcasadi.runtime.settings import IntegratorSettings, use_compiled
 from sepcasadi.runtime.simulate import Simulator, make_simulator, output_grid
 from sepcasadi.solvers.form import FormSolution, build_form_nlp, solve_form
 from sepcasadi.studies.dispersion import DispersionPlan
@@ -271,7 +272,8 @@ def scan_windows(entries: ca.Function, half_width: int = 20, keep: int = 2,
             continue
         step = -g0[k] * J[k] / max(nrm[k] ** 2, 1e-300)
         lo, hi = max(0, int(k) - half_width), min(len(b), int(k) + half_width + 1)
-        out.append(Window(lo, hi, float(t0[k]), (float(t0[lo]), float(t0[hi - 1])),
+        live = t0[lo:hi][g0[lo:hi] < 1e5]  # the entries inside the mode's interval
+        out.append(Window(lo, hi, float(t0[k]), (float(live.min()), float(live.max())),
                           float(b[k]), step))
     return out
 
@@ -348,7 +350,8 @@ class PlainSamples:
 def run_form(problem: Problem, model: Model, plan: DispersionPlan,
              plain: PlainSamples | None = None, settings: IntegratorSettings | None = None,
              tol_m: float = 1e-3, modes: tuple[FailureMode, ...] | None = None,
-             ipopt_options: dict[str, Any] | None = None) -> FormStudy:
+             ipopt_options: dict[str, Any] | None = None,
+             compiled: bool | None = None) -> FormStudy:
     """FORM of every failure mode (module docstring).
 
     Parameters
@@ -363,10 +366,12 @@ def run_form(problem: Problem, model: Model, plan: DispersionPlan,
         How far the verified point may lie off the exact limit state [m].
     modes
         Default :func:`failure_modes`.
+    compiled
+        Run the NLP's integrator on compiled C (None: as ``simulation.compiled``
+        says; a failed compile falls back to the VM).
     """
     req = problem.dispersions.requirement_m
-    ev = make_evaluator(model, output_grid(problem.simulation), plan.names, settings,
-                        backend="vm")
+    ev = _evaluator(problem, model, plan, settings, compiled)
     u_map = standard_normal_map(plan)
     sim = make_simulator(model, accurate_simulation(problem.simulation, 1e-9))
     mask = plan.random_entries
@@ -379,6 +384,19 @@ def run_form(problem: Problem, model: Model, plan: DispersionPlan,
             tried.append((w, solve_form(nlp, _starts(w, plain, mode))))
         out.append(_mode_result(sim, model, plan, mode, tried, req, tol_m, mask))
     return FormStudy(tuple(out), tuple(_entry_labels(plan)), mask)
+
+
+def _evaluator(problem: Problem, model: Model, plan: DispersionPlan,
+               settings: IntegratorSettings | None, compiled: bool | None) -> Evaluator:
+    """Compiled C when asked (None: ``simulation.compiled``) and a compiler works, else the VM."""
+    grid = output_grid(problem.simulation)
+    if use_compiled(problem.simulation.compiled) if compiled is None else compiled:
+        try:
+            return make_evaluator(model, grid, plan.names, settings, backend="compiled",
+                                  outputs=mode_outputs(model))
+        except CompileError:
+            pass
+    return make_evaluator(model, grid, plan.names, settings, backend="vm")
 
 
 def _mode_result(sim: Simulator, model: Model, plan: DispersionPlan, mode: FailureMode,

@@ -37,28 +37,44 @@ def _opts(**kw) -> MonteCarloOptions:
 def test_importance_sampling_agrees_with_plain_sampling_where_both_measure():
     """p = 0.1 exactly: plain and importance-sampling intervals both cover it."""
     res = run_monte_carlo(_gap(0.02), _opts(n=400, importance=300))
-    imp = res.importance
+    imp = res.importance.estimate
     assert res.stats.p_collision_ci95[0] < 0.1 < res.stats.p_collision_ci95[1]
-    assert imp.p_collision_ci95[0] < 0.1 < imp.p_collision_ci95[1]
+    assert imp.reliable and imp.ci95[0] < 0.1 < imp.ci95[1]
     lo, hi = res.stats.p_collision_ci95
-    assert imp.p_collision_ci95[0] < hi and lo < imp.p_collision_ci95[1]
-    # the design point of c = 0.2 Phi(z) = 0.02 is z = Phi^-1(0.1), in closed form
-    assert imp.design.z[0] == pytest.approx(float(ndtri(0.1)), abs=1e-3)
+    assert imp.ci95[0] < hi and lo < imp.ci95[1]
+    # FORM: the limit state 0.2 Phi(u) = 0.02 is u = Phi^-1(0.1), in closed form
+    mode = res.importance.form.modes[0]
+    assert mode.mode.name == "core:booster" and mode.verified
+    assert mode.u[0] == pytest.approx(float(ndtri(0.1)), abs=1e-3)
+    assert mode.beta == pytest.approx(-float(ndtri(0.1)), abs=1e-3)
     assert 0.3 * imp.n < imp.failures < 0.7 * imp.n  # the proposal straddles the limit state
+    assert res.estimate.method == "plain"  # 40 plain failures: enough
 
 
 def test_importance_sampling_measures_what_plain_sampling_cannot():
     """p = 0.0025: 200 plain samples see about none; 200 weighted ones measure it."""
     res = run_monte_carlo(_gap(0.0005), _opts(n=200, importance=200))
-    imp = res.importance
-    assert imp.p_collision_ci95[0] < 0.0025 < imp.p_collision_ci95[1]
-    assert imp.p_collision_ci95[1] - imp.p_collision_ci95[0] < 0.002  # resolves it
+    imp = res.importance.estimate
+    assert imp.ci95[0] < 0.0025 < imp.ci95[1]
+    assert imp.ci95[1] - imp.ci95[0] < 0.002  # resolves it
     assert res.stats.p_collision_ci95[1] - res.stats.p_collision_ci95[0] > 0.01  # plain cannot
+    est = res.estimate
+    assert est.method == "importance" and est.ci95 == imp.ci95
+    assert est.effective_failures == imp.ess_failures > 30
 
 
-def test_importance_runs_by_itself_when_no_sample_fails():
+def test_unreachable_mode_gives_no_design_point_and_no_zero_interval():
+    """Requirement -1 m: no dispersion reaches it; FORM says unreachable with the closest
+    g (0.9 m at the 0.1 m bound of the uniform station: c = z - 1 + 1), IS is the nominal
+    density alone, sees no failure, and reports no interval rather than [0, 0]."""
     res = run_monte_carlo(_gap(-1.0), MonteCarloOptions(n=20, backend="vm", check=0))
     assert res.stats.collisions == 0 and res.importance is not None
+    mode = res.importance.form.modes[0]
+    assert mode.unreachable and mode.beta is None
+    assert mode.g_closest_m == pytest.approx(1.0, abs=1e-3)  # gap 0 at the low end, +1
+    est = res.importance.estimate
+    assert not est.reliable and est.ci95 is None
+    assert res.estimate.method == "importance" and res.estimate.ci95 is None
 
 
 def test_shifted_draws_are_weighted_to_the_nominal_density():

@@ -1,0 +1,50 @@
+"""One estimate of the failure probability: plain sampling when it sees enough failures,
+importance sampling otherwise.
+
+Plain sampling's interval (Clopper-Pearson, :mod:`sepcasadi.studies.monte_carlo_stats`)
+is exact but, with few failures, says little more than an upper bound; at
+``PLAIN_ENOUGH`` (30) failures or more it is the estimate (``method:
+plain``). Below that, when an importance-sampling estimate exists
+(:mod:`sepcasadi.studies.monte_carlo_importance`), it is the estimate
+(``method: importance``), with its own reliability and effective sample
+size; with none, plain sampling's interval stands, marked as resting on
+few failures.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from sepcasadi.studies.monte_carlo_importance import ImportanceResult
+from sepcasadi.studies.monte_carlo_stats import MonteCarloStats
+
+PLAIN_ENOUGH = 30  # failures that make the plain estimate the answer
+
+
+@dataclass(frozen=True)
+class FailureEstimate:
+    """``p_failure`` with its 95 % interval (None: no honest interval), how it was made."""
+
+    method: str  # "plain" | "importance"
+    p: float
+    ci95: tuple[float, float] | None
+    reliable: bool
+    reason: str
+    effective_failures: float  # plain: the count of failures; importance: Kish ESS of them
+
+
+def failure_estimate(stats: MonteCarloStats, importance: ImportanceResult | None
+                     ) -> FailureEstimate:
+    """The one estimate (module docstring)."""
+    k = stats.collisions
+    if k >= PLAIN_ENOUGH or importance is None:
+        enough = k >= PLAIN_ENOUGH
+        why = (f"plain sampling: {k} failures in {stats.n} samples, Clopper-Pearson interval"
+               + ("" if enough else f" (fewer than {PLAIN_ENOUGH} failures: little more than "
+                                    "a bound; no importance-sampling estimate)"))
+        return FailureEstimate("plain", stats.p_collision, tuple(stats.p_collision_ci95),
+                               enough, why, float(k))
+    e = importance.estimate
+    why = (f"importance sampling ({k} plain failures < {PLAIN_ENOUGH}): {e.failures} of "
+           f"{e.n} proposal samples fail; {e.reason}")
+    return FailureEstimate("importance", e.p, e.ci95, e.reliable, why, e.ess_failures)
