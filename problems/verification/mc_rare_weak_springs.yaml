@@ -1,0 +1,22 @@
+# Monte Carlo verification of the rare-failure estimate (issue 19): the paper
+# problem on the designed springs (results/paper_4deg/design: upper pairs
+# 559.6 kN/m, lower pairs 150 kN/m, all compressed 40 mm), with the upper
+X
+# for the test, not a design: it puts the windward nose-in failure (FORM
+# design point near beta 2.3) at a probability of about 1e-2, where plain
+# sampling measures it and importance sampling can be checked against it.
+base: ../paper_4deg.yaml
+name: verification_mc_rare_weak_springs
+strapons:
+  leeward:
+    springs:
+      - {stiffness: 559612.77, compression: 0.028, core_point_C: [-1.55, 0.25, -0.5], strapon_point_S: [3.8, 0.25, 0.5], pad_radius: 0.15}
+      - {stiffness: 559612.77, compression: 0.028, core_point_C: [-1.55, -0.25, -0.5], strapon_point_S: [3.8, -0.25, 0.5], pad_radius: 0.15}
+      - {stiffness: 150000.0, compression: 0.04, core_point_C: [-9.35, 0.25, -0.5], strapon_point_S: [-4.0, 0.25, 0.5], pad_radius: 0.15}
+      - {stiffness: 150000.0, compression: 0.04, core_point_C: [-9.35, -0.25, -0.5], strapon_point_S: [-4.0, -0.25, 0.5], pad_radius: 0.15}
+  windward:
+    springs:
+      - {stiffness: 559612.77, compression: 0.028, core_point_C: [-1.55, 0.25, 0.5], strapon_point_S: [3.8, 0.25, -0.5], pad_radius: 0.15}
+      - {stiffness: 559612.77, compression: 0.028, core_point_C: [-1.55, -0.25, 0.5], strapon_point_S: [3.8, -0.25, -0.5], pad_radius: 0.15}
+      - {stiffness: 150000.0, compression: 0.04, core_point_C: [-9.35, 0.25, 0.5], strapon_point_S: [-4.0, 0.25, -0.5], pad_radius: 0.15}
+      - {stiffness: 150000.0, compression: 0.04, core_point_C: [-9.35, -0.25, 0.5], strapon_point_S: [-4.0, -0.25, -0.5], pad_radius: 0.15}
