@@ -20,6 +20,10 @@ def test_monte_carlo_command(capsys, tmp_path):
     assert s["command"] == "monte-carlo" and s["n"] == 20 and not s["partial"]
     assert s["overrides"] == {"dispersions.requirement_m": 0.06}
     assert (out / "samples.csv").is_file()
+    assert s["p_failure"]["method"] in ("plain", "importance")
+    assert s["p_failure"]["ci95"] is None or s["p_failure"]["ci95"][0] < s["p_failure"]["ci95"][1]
+    assert any(line.startswith("p_failure = ") and f"by {s['p_failure']['method']}" in line
+               for line in lines)
     assert lines[0].startswith("20 samples") and lines[-1] == f"-> {out}/summary.json"
 
 
