@@ -85,7 +85,8 @@ def _worst_case_options(problem: Problem, args: argparse.Namespace) -> Any:
 
 def _monte_carlo_options(problem: Problem, args: argparse.Namespace) -> Any:
     options = importlib.import_module("sepcasadi.studies.monte_carlo").MonteCarloOptions
-    return options(n=args.n, seed=args.seed, workers=args.workers, scheduler=args.scheduler)
+    return options(n=args.n, seed=args.seed, workers=args.workers, scheduler=args.scheduler,
+                   method=args.method)
 
 
 COMMANDS: dict[str, Command] = {
@@ -232,6 +233,10 @@ def _monte_carlo_arguments(p: argparse.ArgumentParser) -> None:
                    help="local worker processes (more than 1 starts a Dask LocalCluster)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="address of a running Dask scheduler to send the samples to")
+    p.add_argument("--method", choices=("importance", "subset"), default="importance",
+                   help="rare-event estimator when plain sampling sees fewer than 30 "
+                        "failures: importance sampling around the FORM design points "
+                        "(default) or subset simulation")
 
 
 def _wrap(text: str, width: int = 78) -> str:

@@ -14,6 +14,7 @@ from sepcasadi.report.monte_carlo_importance import (
     console_lines,
     estimate_summary,
     importance_summary,
+    subset_summary,
 )
 from sepcasadi.runtime.verdict import CORE_CONTACT, PAIR_AFTER_CLEAR, PAIR_BEFORE_CLEAR
 from sepcasadi.studies.monte_carlo import MonteCarloResult
@@ -120,6 +121,7 @@ def monte_carlo_summary(result: MonteCarloResult) -> dict[str, Any]:
         "p_collision_upper95": st.p_collision_upper95,
         "p_failure": estimate_summary(result.estimate),
         "importance_sampling": importance_summary(result.importance),
+        "subset_simulation": subset_summary(result.subset),
         "clearance_quantiles_m": {k: _finite(v) for k, v in st.clearance_quantiles_m.items()},
         "influence_spearman": dict(st.influence),
         "dispersed_parameters": list(result.names),

@@ -9,6 +9,7 @@ from typing import Any
 from sepcasadi.studies.monte_carlo_estimate import FailureEstimate
 from sepcasadi.studies.monte_carlo_form import FormMode, FormStudy
 from sepcasadi.studies.monte_carlo_importance import ImportanceResult
+from sepcasadi.studies.monte_carlo_subset import SubsetEstimate
 
 
 def _num(x: float | None) -> float | None:
@@ -60,6 +61,19 @@ def importance_summary(imp: ImportanceResult | None) -> dict[str, Any] | None:
     }
 
 
+def subset_summary(sub: SubsetEstimate | None) -> dict[str, Any] | None:
+    """The ``subset_simulation`` block (None: not run)."""
+    if sub is None:
+        return None
+    return {"p": _num(sub.p), "cov": _num(sub.cov),
+            "ci95": None if sub.ci95 is None else list(sub.ci95), "reached": sub.reached,
+            "thresholds_m": list(sub.thresholds), "n_per_level": sub.n_per_level,
+            "evaluations": sub.evaluations, "acceptance": list(sub.acceptance),
+            "reason": sub.reason,
+            "method": "subset simulation (Au & Beck 2001), p0 = 0.1, modified Metropolis; "
+                      "lognormal 95 % interval from the coefficient of variation"}
+
+
 def estimate_summary(est: FailureEstimate) -> dict[str, Any]:
     """The ``p_failure`` block."""
     return {"p": _num(est.p), "ci95": None if est.ci95 is None else list(est.ci95),
@@ -72,8 +86,10 @@ def console_lines(est: FailureEstimate, imp: ImportanceResult | None) -> list[st
     ci = ("no honest interval" if est.ci95 is None else
           f"95 % CI [{est.ci95[0]:.3g}, {est.ci95[1]:.3g}]")
     flag = "" if est.reliable else " (NOT reliable)"
-    lines = [f"p_failure = {est.p:.3g}, {ci}, by {est.method} sampling{flag}; effective "
-             f"failures {est.effective_failures:.1f}"]
+    ess = ("" if not math.isfinite(est.effective_failures) else
+           f"; effective failures {est.effective_failures:.1f}")
+    how = "subset simulation" if est.method == "subset" else f"{est.method} sampling"
+    lines = [f"p_failure = {est.p:.3g}, {ci}, by {how}{flag}{ess}"]
     if imp is not None:
         e = imp.estimate
         lines.append(f"importance sampling: {e.failures} of {e.n} proposal samples fail, "

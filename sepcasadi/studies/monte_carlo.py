@@ -58,6 +58,8 @@ from sepcasadi.studies.monte_carlo_eval import (
 from sepcasadi.studies.monte_carlo_fast import RK4_CHUNK
 from sepcasadi.studies.monte_carlo_importance import ImportanceResult, run_importance
 from sepcasadi.studies.monte_carlo_stats import MonteCarloStats, monte_carlo_stats
+from sepcasadi.studies.monte_carlo_subset import SubsetEstimate
+from sepcasadi.studies.monte_carlo_subset_run import run_subset
 from sepcasadi.studies.monte_carlo_verdict import ChunkVerdict, judge, strapon_pairs
 
 
@@ -69,7 +71,9 @@ class MonteCarloOptions:
     :func:`~sepcasadi.studies.monte_carlo_batch.resolve_backend`) | ``rk4``
     (:mod:`~sepcasadi.studies.monte_carlo_fast`) | ``compiled`` | ``vm``; ``check``: samples re-run
     accurately; ``importance``: importance samples (None: as many as ``n``
-    when fewer than ``PLAIN_ENOUGH`` plain samples fail, else none; 0: never).
+    when fewer than ``PLAIN_ENOUGH`` plain samples fail, else none; 0: never);
+    ``method``: the rare-event estimator, ``importance`` (FORM, then the
+    mixture) or ``subset`` (subset simulation, ``importance`` samples per level).
     """
 
     n: int | None = None
@@ -80,6 +84,7 @@ class MonteCarloOptions:
     backend: str = "auto"
     check: int = 20
     importance: int | None = None
+    method: str = "importance"  # the rare-event estimator: importance | subset
 
 
 @dataclass(frozen=True)
@@ -125,11 +130,12 @@ class MonteCarloResult:
     definitions: dict[str, Any]  # the verdict's (runtime.verdict.definitions) and the failures'
     accuracy: AccuracyCheck | None = None
     importance: ImportanceResult | None = None
+    subset: SubsetEstimate | None = None
 
     @property
     def estimate(self) -> FailureEstimate:
-        """The one ``p_failure``: plain or importance sampling (see module)."""
-        return failure_estimate(self.stats, self.importance)
+        """The one ``p_failure``: plain, importance or subset sampling (see module)."""
+        return failure_estimate(self.stats, self.importance, self.subset)
 
     @property
     def verdict(self) -> ChunkVerdict:
@@ -246,8 +252,12 @@ def run_monte_carlo(problem: Problem, options: MonteCarloOptions | None = None,
     check = None if partial else accuracy_check(ev, ChunkResult(**res), opts.check)
     few = np.count_nonzero(fails) < PLAIN_ENOUGH
     n_is = opts.importance if opts.importance is not None else (n if few else 0)
-    rare = None
-    if n_is > 0 and not partial:
+    rare = sub = None
+    if opts.method not in ("importance", "subset"):
+        raise ProblemError(f"{source}: --method: {opts.method!r} is not importance or subset")
+    if n_is > 0 and not partial and opts.method == "subset":
+        sub = run_subset(ev, seed, n_is, verdict_of)
+    elif n_is > 0 and not partial:
         rare = _importance(ev, opts, seed, n_is, res, progress)
     return MonteCarloResult(
         problem.name, ev.plan.names, ev.model.strapon_names, seed, n,
@@ -259,7 +269,7 @@ def run_monte_carlo(problem: Problem, options: MonteCarloOptions | None = None,
         ev.plan.entry_of, res["t_core_contact"], res["t_clear"], res["t_pair_contact"],
         strapon_pairs(ev.model),
         ev.model.rules, tuple(ev.model.params.units[i] for i in ev.plan.indices),
-        _definitions(problem, ev), check, rare)
+        _definitions(problem, ev), check, rare, sub)
 
 
 def _definitions(problem: Problem, ev: SampleEvaluator) -> dict[str, Any]:

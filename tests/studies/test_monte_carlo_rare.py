@@ -189,3 +189,13 @@ def test_paper_samples_on_dask_are_the_local_ones():
     on_dask = run_monte_carlo(problem, _opts(n=8, chunk=3, workers=2))
     np.testing.assert_array_equal(on_dask.clearance_by_strapon, local.clearance_by_strapon)
     np.testing.assert_array_equal(on_dask.t_contact_by_strapon, local.t_contact_by_strapon)
+
+
+@pytest.mark.slow
+def test_subset_simulation_measures_what_plain_sampling_cannot():
+    """p = 0.0025 exactly (5 r): subset simulation's interval covers it; it is the estimate."""
+    res = run_monte_carlo(_gap(0.0005), _opts(n=100, importance=300, method="subset"))
+    est = res.estimate
+    assert est.method == "subset" and res.subset.reached
+    assert est.ci95[0] < 0.0025 < est.ci95[1]
+    assert res.importance is None
