@@ -16,6 +16,7 @@ from sepcasadi.report.monte_carlo_importance import (
     importance_summary,
     subset_summary,
 )
+from sepcasadi.report.monte_carlo_rare_figures import write_rare_figures
 from sepcasadi.runtime.verdict import CORE_CONTACT, PAIR_AFTER_CLEAR, PAIR_BEFORE_CLEAR
 from sepcasadi.studies.monte_carlo import MonteCarloResult
 from sepcasadi.studies.monte_carlo_verdict import FAILED, NONE, REQUIREMENT
@@ -201,8 +202,9 @@ def write_monte_carlo(result: MonteCarloResult, folder: Path) -> dict[str, Any]:
     write_samples_csv(result, folder / "samples.csv")
     histogram_figure(result).savefig(folder / "clearance_histogram.png", dpi=120)
     influence_figure(result).savefig(folder / "clearance_vs_parameters.png", dpi=120)
-    return {**monte_carlo_summary(result),
-            "files": ["samples.csv", "clearance_histogram.png", "clearance_vs_parameters.png"]}
+    files = ["samples.csv", "clearance_histogram.png", "clearance_vs_parameters.png"]
+    files += write_rare_figures(result, folder)
+    return {**monte_carlo_summary(result), "files": files}
 
 
 def _classes_line(result: MonteCarloResult) -> str:

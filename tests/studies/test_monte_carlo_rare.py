@@ -51,9 +51,15 @@ def test_importance_sampling_agrees_with_plain_sampling_where_both_measure():
     assert res.estimate.method == "plain"  # 40 plain failures: enough
 
 
-def test_importance_sampling_measures_what_plain_sampling_cannot():
-    """p = 0.0025: 200 plain samples see about none; 200 weighted ones measure it."""
+def test_importance_sampling_measures_what_plain_sampling_cannot(tmp_path):
+    """p = 0.0025: 200 plain samples see about none; 200 weighted ones measure it; the
+    report writes the p_failure block and the failure-mode and design-point figures."""
     res = run_monte_carlo(_gap(0.0005), _opts(n=200, importance=200))
+    summary = write_monte_carlo(res, tmp_path)
+    assert {"failure_modes.png", "design_point.png"} <= set(summary["files"])
+    assert all((tmp_path / f).is_file() for f in summary["files"])
+    assert summary["p_failure"]["method"] == "importance"
+    assert summary["importance_sampling"]["form"][0]["verified"]
     imp = res.importance.estimate
     assert imp.ci95[0] < 0.0025 < imp.ci95[1]
     assert imp.ci95[1] - imp.ci95[0] < 0.002  # resolves it
