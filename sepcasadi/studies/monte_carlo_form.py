@@ -23,10 +23,19 @@ with the core); per pair of strap-ons, ``pair_before_clear:<a>-<b>`` with
 ``g(u)`` is one CasADi Function through the integrator, so IPOPT gets exact
 derivatives (CVODES sensitivities; :mod:`sepcasadi.solvers.form`).
 
-Starts (multistart): the first Hasofer-Lind step from the nominal point
-(``u1 = -g(0) grad g(0) / |grad g(0)|^2``, the design point of the
-linearised limit state), and the plain Monte Carlo samples nearest failure
-in that mode (smallest ``g``).
+Windows. The minimum over the entries mixes failure modes of different
+physics (the spring-release plateau, a nose swinging past the core's base),
+and the plateau, smallest at nominal, is not where failure is likely: the
+linearised index ``g_k(0) / |grad g_k(0)|`` of every entry (one forward
+sensitivity run) picks the windows in time around its lowest local minima
+(:func:`scan_windows`), and FORM runs in each; the mode's design point is
+the one with the smallest beta.
+
+Starts (multistart), per window: the first Hasofer-Lind step from the
+nominal point (``u1 = -g(0) grad g(0) / |grad g(0)|^2``, the design point of
+the linearised limit state), and two plain Monte Carlo samples: those
+nearest failure inside the window, or those furthest along the
+Hasofer-Lind direction when no sample has its minimum there.
 
 Verification. The design point is re-simulated at tight tolerance and its
 hazard metric (:func:`~sepcasadi.runtime.hazard.hazard_metric`, the exact
@@ -321,17 +330,28 @@ def _verify(sim: Simulator, model: Model, plan: DispersionPlan, mode: FailureMod
 
 def _starts(window: Window, plain: PlainSamples | None, mode: FailureMode, n_samples: int = 2
             ) -> list[tuple[str, np.ndarray]]:
-    """The window's Hasofer-Lind step, and the plain samples nearest failure inside it."""
+    """The window's Hasofer-Lind step, and the plain samples nearest failure inside it
+    (smallest minimum clearance there) or, when no sample has its minimum inside the
+    window, the samples furthest along the Hasofer-Lind direction."""
     starts = [("hasofer-lind step from nominal", window.u0)]
-    if plain is None or mode.kind != CORE_MODE:
+    if plain is None:
         return starts
-    j = plain.strapons.index(mode.strapons[0])
-    c, t = plain.clearance[:, j], plain.t_clearance[:, j]
-    lo, hi = window.t_range
-    with np.errstate(invalid="ignore"):
-        ok = np.flatnonzero(np.isfinite(c) & (t >= lo) & (t <= hi))
-    for i in ok[np.argsort(c[ok])][:n_samples]:
-        starts.append((f"plain sample {int(plain.index[i])}", plain.z[i]))
+    ok = np.array([], dtype=int)
+    if mode.kind == CORE_MODE:
+        j = plain.strapons.index(mode.strapons[0])
+        c, t = plain.clearance[:, j], plain.t_clearance[:, j]
+        lo, hi = window.t_range
+        with np.errstate(invalid="ignore"):
+            ok = np.flatnonzero(np.isfinite(c) & (t >= lo) & (t <= hi))
+    if ok.size:
+        pick = ok[np.argsort(c[ok])][:n_samples]
+        how = "nearest failure in the window"
+    else:
+        d = window.u0 / max(float(np.linalg.norm(window.u0)), 1e-300)
+        pick = np.argsort(-(plain.z @ d))[:n_samples]
+        how = "furthest along the Hasofer-Lind direction"
+    for i in pick:
+        starts.append((f"plain sample {int(plain.index[i])} ({how})", plain.z[i]))
     return starts
 
 
