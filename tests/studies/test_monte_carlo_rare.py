@@ -37,28 +37,50 @@ def _opts(**kw) -> MonteCarloOptions:
 def test_importance_sampling_agrees_with_plain_sampling_where_both_measure():
     """p = 0.1 exactly: plain and importance-sampling intervals both cover it."""
     res = run_monte_carlo(_gap(0.02), _opts(n=400, importance=300))
-    imp = res.importance
+    imp = res.importance.estimate
     assert res.stats.p_collision_ci95[0] < 0.1 < res.stats.p_collision_ci95[1]
-    assert imp.p_collision_ci95[0] < 0.1 < imp.p_collision_ci95[1]
+    assert imp.reliable and imp.ci95[0] < 0.1 < imp.ci95[1]
     lo, hi = res.stats.p_collision_ci95
-    assert imp.p_collision_ci95[0] < hi and lo < imp.p_collision_ci95[1]
-    # the design point of c = 0.2 Phi(z) = 0.02 is z = Phi^-1(0.1), in closed form
-    assert imp.design.z[0] == pytest.approx(float(ndtri(0.1)), abs=1e-3)
+    assert imp.ci95[0] < hi and lo < imp.ci95[1]
+    # FORM: the limit state 0.2 Phi(u) = 0.02 is u = Phi^-1(0.1), in closed form
+    mode = res.importance.form.modes[0]
+    assert mode.mode.name == "core:booster" and mode.verified
+    assert mode.u[0] == pytest.approx(float(ndtri(0.1)), abs=1e-3)
+    assert mode.beta == pytest.approx(-float(ndtri(0.1)), abs=1e-3)
     assert 0.3 * imp.n < imp.failures < 0.7 * imp.n  # the proposal straddles the limit state
+    assert res.estimate.method == "plain"  # 40 plain failures: enough
 
 
-def test_importance_sampling_measures_what_plain_sampling_cannot():
-    """p = 0.0025: 200 plain samples see about none; 200 weighted ones measure it."""
+def test_importance_sampling_measures_what_plain_sampling_cannot(tmp_path):
+    """p = 0.0025: 200 plain samples see about none; 200 weighted ones measure it; the
+    report writes the p_failure block and the failure-mode and design-point figures."""
     res = run_monte_carlo(_gap(0.0005), _opts(n=200, importance=200))
-    imp = res.importance
-    assert imp.p_collision_ci95[0] < 0.0025 < imp.p_collision_ci95[1]
-    assert imp.p_collision_ci95[1] - imp.p_collision_ci95[0] < 0.002  # resolves it
+    summary = write_monte_carlo(res, tmp_path)
+    assert {"failure_modes.png", "design_point.png"} <= set(summary["files"])
+    assert all((tmp_path / f).is_file() for f in summary["files"])
+    assert summary["p_failure"]["method"] == "importance"
+    assert summary["importance_sampling"]["form"][0]["verified"]
+    imp = res.importance.estimate
+    assert imp.ci95[0] < 0.0025 < imp.ci95[1]
+    assert imp.ci95[1] - imp.ci95[0] < 0.002  # resolves it
     assert res.stats.p_collision_ci95[1] - res.stats.p_collision_ci95[0] > 0.01  # plain cannot
+    est = res.estimate
+    assert est.method == "importance" and est.ci95 == imp.ci95
+    assert est.effective_failures == imp.ess_failures > 30
 
 
-def test_importance_runs_by_itself_when_no_sample_fails():
+def test_unreachable_mode_gives_no_design_point_and_no_zero_interval():
+    """Requirement -1 m: no dispersion reaches it; FORM says unreachable with the closest
+    g (0.9 m at the 0.1 m bound of the uniform station: c = z - 1 + 1), IS is the nominal
+    density alone, sees no failure, and reports no interval rather than [0, 0]."""
     res = run_monte_carlo(_gap(-1.0), MonteCarloOptions(n=20, backend="vm", check=0))
     assert res.stats.collisions == 0 and res.importance is not None
+    mode = res.importance.form.modes[0]
+    assert mode.unreachable and mode.beta is None
+    assert mode.g_closest_m == pytest.approx(1.0, abs=1e-3)  # gap 0 at the low end, +1
+    est = res.importance.estimate
+    assert not est.reliable and est.ci95 is None
+    assert res.estimate.method == "importance" and res.estimate.ci95 is None
 
 
 def test_shifted_draws_are_weighted_to_the_nominal_density():
@@ -174,3 +196,13 @@ def test_paper_samples_on_dask_are_the_local_ones():
     on_dask = run_monte_carlo(problem, _opts(n=8, chunk=3, workers=2))
     np.testing.assert_array_equal(on_dask.clearance_by_strapon, local.clearance_by_strapon)
     np.testing.assert_array_equal(on_dask.t_contact_by_strapon, local.t_contact_by_strapon)
+
+
+@pytest.mark.slow
+def test_subset_simulation_measures_what_plain_sampling_cannot():
+    """p = 0.0025 exactly (5 r): subset simulation's interval covers it; it is the estimate."""
+    res = run_monte_carlo(_gap(0.0005), _opts(n=100, importance=300, method="subset"))
+    est = res.estimate
+    assert est.method == "subset" and res.subset.reached
+    assert est.ci95[0] < 0.0025 < est.ci95[1]
+    assert res.importance is None
