@@ -17,7 +17,8 @@ from tests.cli.helpers import run, summary
 from tests.conftest import PROBLEMS
 
 GAP = PROBLEMS / "verification" / "mc_gap.yaml"
-PAPER = PROBLEMS / "paper_4deg.yaml"
+# the estimate reading: at its nominal the strap-ons touch each other after both are clear
+PAPER = PROBLEMS / "paper_4deg_estimate.yaml"
 
 
 def test_monte_carlo_command(capsys, tmp_path):
@@ -77,7 +78,8 @@ def test_samples_csv_headers_carry_units_and_the_failure_class(capsys, tmp_path)
 @pytest.mark.parametrize("rule", ["report", "failure"])
 def test_pair_contact_after_clear_fails_only_with_the_set_rule(capsys, monkeypatch, tmp_path,
                                                                rule):
-    """paper_4deg at the nominal: leeward touches windward at 1.27 s after both are clear."""
+    """The estimate reading at the nominal: leeward touches windward at 1.27 s after both
+    are clear."""
     nominal = build_model(load_problem(PAPER)).params.nominal()
     monkeypatch.setattr(DispersionPlan, "samples", lambda self, seed, a, b: np.tile(
         nominal[list(self.indices)], (b - a, 1)))

@@ -96,12 +96,7 @@ def test_hazard_entries_gradient_matches_central_differences(paper_problem, pape
 def test_margin_by_continuation_through_the_nlp_on_a_known_boundary():
     # c = 0.3 - 0.4 d1 - 0.2 d2 - 0.5 d1 d2, d = multiplier - 1, plus a second entry that
     # never matters; bilinear: worst at the vertex d = (s, s), W(s) = 0.3 - 0.6 s - 0.5 s^2
-    th = ca.SX.sym("th", 2)
-    d = th - 1.0
-    c = 0.3 - 0.4 * d[0] - 0.2 * d[1] - 0.5 * d[0] * d[1]
-    family = toy_family(ca.Function("E", [th], [ca.vertcat(c, c + 1.0)]))
-    box = UncertainBox(("a", "b"), np.full(2, 0.75), np.full(2, 1.25), np.ones(2),
-                       ("aero", "aero"))
+    family, box = _bilinear()
     nlp = build_worst_case_nlp(family.objective, box, family.q_table[0])
     prober = MarginProber(family, nlp, box, np.array([1.0, -1.0]), WorstCaseOptions())
     root = -0.6 + math.sqrt(0.36 + 0.6)
