@@ -75,6 +75,9 @@ def test_samples_csv_headers_carry_units_and_the_failure_class(capsys, tmp_path)
     assert s["definitions"]["requirement_m"] == 0.06
 
 
+# slow: its one failing sample (< 30 failures) starts the rare-failure search (FORM, ~100 s);
+# the study-level test (tests/studies/test_monte_carlo_nominal.py) checks the rule by default
+@pytest.mark.slow
 @pytest.mark.parametrize("rule", ["report", "failure"])
 def test_pair_contact_after_clear_fails_only_with_the_set_rule(capsys, monkeypatch, tmp_path,
                                                                rule):
