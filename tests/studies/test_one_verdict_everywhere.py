@@ -78,7 +78,6 @@ def test_heuristic_nominal(case):
     _same(_of(run_paper_study(problem).hazard[NOMINAL]), ref)
 
 
-@pytest.mark.slow
 def test_critical_slope_at_the_files_slopes(case):
     problem, ref = case
     res = run_critical_slope(problem, CriticalSlopeOptions(n_sweep=3))
