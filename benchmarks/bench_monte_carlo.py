@@ -82,6 +82,9 @@ from sepcasadi.studies.monte_carlo_eval import SampleEvaluator, sample_evaluator
 from sepcasadi.studies.monte_carlo_fast import RK4_CHUNK, fast_runner  # noqa: E402
 
 PROBLEM = ROOT / "problems" / "paper_4deg.yaml"
+# copies at other azimuths need a free body defined at any azimuth: the geometric estimate
+# (the inferred two-column fit is tied to the pitch plane, where Table 1 was measured)
+ESTIMATE = PROBLEM.with_name("paper_4deg_estimate.yaml")
 OUT = ROOT / "benchmarks" / "results" / "monte_carlo.json"
 TARGET = 5000.0  # trajectories/s, issue 13
 
@@ -308,16 +311,16 @@ def _azimuth_copy(cfg: dict, phi: float) -> dict:
 
 
 def strapon_variant(k: int):
-    """The paper problem with ``k`` strap-ons equally spaced (k = 2: the paper's own)."""
-    data = read_with_base(PROBLEM)
+    """The paper problem (estimate reading) with ``k`` strap-ons equally spaced (k = 2: its own)."""
+    data = read_with_base(ESTIMATE)
     if k == 2:
-        return validate(data, PROBLEM)
+        return validate(data, ESTIMATE)
     base = data["strapons"]["leeward"]
     data["strapons"] = {f"s{i}": _azimuth_copy(base, 2 * math.pi * i / k) for i in range(k)}
     data["dispersions"]["entries"] = [e for e in data["dispersions"]["entries"]
                                       if not any(".leeward." in p or ".windward." in p
                                                  for p in e["parameters"])]
-    return validate(data, PROBLEM)
+    return validate(data, ESTIMATE)
 
 
 def main() -> None:
