@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from sepcasadi.errors import CompileError, NumericalFailure, ProblemError
-from sepcasadi.problem.aero import aero_reading
+from sepcasadi.problem.aero import strapons_reading
 from sepcasadi.problem.loader import load_problem, parse_yaml
 from sepcasadi.problem.schema import Problem
 from sepcasadi.report.console import clearance_lines, verdict, warning_lines
@@ -369,8 +369,7 @@ def _run(args: argparse.Namespace, start: float) -> tuple[Path, list[str], bool,
 
 def with_reading(entries: dict[str, Any], problem: Problem) -> dict[str, Any]:
     """The summary entries with the aero reading in their ``definitions`` (every command)."""
-    reading = aero_reading({n: s.aero.free_body for n, s in problem.strapons.items()
-                            if s.aero is not None})
+    reading = strapons_reading(problem.strapons)
     return {**entries, "definitions": {**entries.get("definitions", {}),
                                        "aero_reading": reading}}
 

@@ -21,7 +21,8 @@ test at ``calibration_incidence_deg`` minus the free-body value there.
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from collections.abc import Mapping
+from typing import Annotated, Any, Literal
 
 from pydantic import Field, model_validator
 
@@ -210,6 +211,12 @@ def aero_reading(forms: dict[str, FreeBody]) -> str:
     """One name for the readings of several strap-ons' free bodies (``a / b`` if mixed)."""
     names = sorted({fb.reading for fb in forms.values()})
     return " / ".join(names) if names else "none (no aerodynamics)"
+
+
+def strapons_reading(strapons: Mapping[str, Any]) -> str:
+    """:func:`aero_reading` of a problem's ``strapons`` (those without aero left out)."""
+    return aero_reading({n: s.aero.free_body for n, s in strapons.items()
+                         if s.aero is not None})
 
 
 class Damping(Strict):

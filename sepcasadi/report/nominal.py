@@ -6,7 +6,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from sepcasadi.problem.aero import aero_reading
+from sepcasadi.problem.aero import strapons_reading
 from sepcasadi.problem.schema import Problem
 from sepcasadi.report import figures
 from sepcasadi.report.console import clearance_lines, verdict, warning_lines
@@ -80,8 +80,7 @@ def console_nominal(result: NominalResult) -> list[str]:
     """The answer: the verdict, each strap-on's clearance metric and the warnings."""
     head = headline_entries(result.hazard, result.clearance)
     problem = result.problem
-    reading = [] if not problem.forces.aero else [
-        "  aero reading: " + aero_reading({n: s.aero.free_body for n, s in
-                                           problem.strapons.items() if s.aero is not None})]
+    aero = problem.forces.aero
+    reading = [f"  aero reading: {strapons_reading(problem.strapons)}"] if aero else []
     return [f"simulate {problem.name}: {verdict(head)}", *clearance_lines(head), *reading,
             *warning_lines(result.warnings)]

@@ -26,7 +26,7 @@ from sepcasadi.model.aero.curves import AeroCurves, aero_curves
 from sepcasadi.model.aero.directions import compare_directions, paper_adverse_directions
 from sepcasadi.model.build import build_model
 from sepcasadi.model.model import aero_multiplier_names
-from sepcasadi.problem.aero import aero_reading
+from sepcasadi.problem.aero import strapons_reading
 from sepcasadi.problem.schema import Problem
 from sepcasadi.runtime.evaluator import make_evaluator
 from sepcasadi.runtime.hazard import HazardEvaluator, HazardMetric, hazard_metric
@@ -165,8 +165,7 @@ def run_paper_study(problem: Problem, options: PaperOptions | None = None,
 
 def reading_of(problem: Problem) -> str:
     """Name of the reading of the paper's free-body figures the problem takes."""
-    return aero_reading({n: s.aero.free_body for n, s in problem.strapons.items()
-                         if s.aero is not None})
+    return strapons_reading(problem.strapons)
 
 
 def reading_findings(problem: Problem, reading: str) -> dict[str, Any]:
