@@ -33,7 +33,7 @@ from sepcasadi.model.clearance_bound import clearance_bound
 from sepcasadi.model.rigid_body import BodyState
 from sepcasadi.runtime.compiled import _dump, require_compiler
 from sepcasadi.runtime.compiler import FAST_OPT, LARGE_OPT, cached_library
-from sepcasadi.runtime.hazard import DIP_WITHIN, REFINE_WITHIN
+from sepcasadi.runtime.hazard_refine import DIP_WITHIN, REFINE_WITHIN
 from sepcasadi.runtime.simulate import Simulator
 
 

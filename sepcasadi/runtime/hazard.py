@@ -59,6 +59,7 @@ from sepcasadi import names
 from sepcasadi.model.clearance import FEATURES, N_FEATURES
 from sepcasadi.model.model import Model
 from sepcasadi.runtime.hazard_grid import HAZARD_OUTPUTS, hazard_function, hazard_rows
+from sepcasadi.runtime.hazard_refine import contact_before, event, first_contact, minimum
 from sepcasadi.runtime.hermite import BetweenSamples, OutputRows
 from sepcasadi.runtime.simulate import Trajectory
 from sepcasadi.runtime.verdict import (
@@ -71,14 +72,6 @@ from sepcasadi.runtime.verdict import (
     verdict_reason,
     verdict_words,
 )
-
-#: Local minima of the samples refined for the minimum: those within this of
-#: the lowest [m] (far above the largest sampling shortfall, max|c''| dt^2 / 8,
-#: 1.7 mm on a 5 ms grid; see "How it is computed").
-REFINE_WITHIN = 0.02
-#: A local minimum of the samples below this [m] is refined to look for a
-#: contact between samples (same reasoning).
-DIP_WITHIN = 0.02
 
 
 @dataclass(frozen=True)
@@ -220,96 +213,6 @@ def _grid_values(traj: Trajectory, s: str, fun: ca.Function) -> dict:
     return {k: float(v) for k, v in out.items() if k not in ("entries", "times")}
 
 
-def _event(t: np.ndarray, v: np.ndarray, bs: BetweenSamples, k: int | None,
-           sign: float) -> tuple[float, bool]:
-    """First time ``sign * v`` falls to zero or below (refined between samples), found.
-
-    ``k`` is v's position in ``bs`` (None: v is not available; the event is at t0).
-    """
-    if k is None:
-        return float(t[0]), True
-    hit = np.flatnonzero(sign * v <= 0)
-    if not hit.size:
-        return float(t[-1]), False
-    j = int(hit[0])
-    return (float(t[0]) if j == 0 else bs.root(t[j - 1], t[j], k, sign)), True
-
-
-def local_minimum_mask(c: np.ndarray) -> np.ndarray:
-    """Mask of the samples not above either neighbour, along the last axis (ends against +inf).
-
-    Shared with the Monte Carlo refinement, which applies it to a chunk (m, n).
-    """
-    c = np.asarray(c, dtype=float)
-    pad = np.full(c.shape[:-1] + (1,), np.inf)
-    return ((c <= np.concatenate([pad, c[..., :-1]], axis=-1))
-            & (c <= np.concatenate([c[..., 1:], pad], axis=-1)))
-
-
-def _local_minima(c: np.ndarray, inside: np.ndarray) -> np.ndarray:
-    """Positions in ``inside`` (sample indices) of c's local minima on the grid, lowest first."""
-    mins = inside[local_minimum_mask(c)[inside]]
-    return mins[np.argsort(c[mins], kind="stable")]
-
-
-def _bracket_minimum(t: np.ndarray, bs: BetweenSamples, k: int, j: int, t_lo: float,
-                     t_hi: float) -> tuple[float, float]:
-    """(clearance, time) of the golden-section minimum over the two intervals around sample j."""
-    lo, hi = max(t[max(j - 1, 0)], t_lo), min(t[min(j + 1, len(t) - 1)], t_hi)
-    t_star, c_star = bs.minimum(lo, hi, k)
-    return float(c_star), float(t_star)
-
-
-def _minimum(t: np.ndarray, c: np.ndarray, bs: BetweenSamples, k: int, t_rel: float,
-             t_end: float) -> tuple[float, float]:
-    """(clearance, time) of the minimum over [t_rel, t_end], between samples too.
-
-    Every local minimum of the samples within ``REFINE_WITHIN`` of the lowest
-    one is refined (the lowest sample need not bracket the lowest minimum: two
-    dips a few millimetres apart on the grid can swap order in between).
-    """
-    best = min((float(bs.at(t_rel)[k]), t_rel), (float(bs.at(t_end)[k]), t_end))
-    inside = np.flatnonzero((t > t_rel) & (t < t_end))
-    if inside.size:
-        mins = np.append(_local_minima(c, inside), inside[np.argmin(c[inside])])
-        for j in np.unique(mins[c[mins] <= c[inside].min() + REFINE_WITHIN]):
-            best = min(best, (float(c[j]), float(t[j])),
-                       _bracket_minimum(t, bs, k, int(j), t_rel, t_end))
-    return best
-
-
-def _first_contact(t: np.ndarray, c: np.ndarray, bs: BetweenSamples, k: int) -> float | None:
-    """First time clearance row ``k`` reaches zero, also in a dip between samples.
-
-    A dip: a local minimum of the samples above zero but below ``DIP_WITHIN``
-    whose refined minimum is not; the contact is the zero before it.
-    """
-    hits = []
-    down = np.flatnonzero(c <= 0)
-    if down.size:
-        j = int(down[0])
-        hits.append(float(t[0]) if j == 0 else bs.root(t[j - 1], t[j], k, 1.0))
-    last = int(down[0]) if down.size else len(t)
-    for j in _local_minima(c, np.arange(1, last)):
-        if c[j] >= DIP_WITHIN:
-            break
-        c_star, t_star = _bracket_minimum(t, bs, k, int(j), t[0], t[-1])
-        if c_star <= 0:
-            hits.append(bs.root(t[j - 1], t_star, k, 1.0))  # c(t[j-1]) > c(t[j]) > 0
-    return min(hits) if hits else None
-
-
-def _contact_before(t: np.ndarray, bs: BetweenSamples, k: int, t_min: float) -> float:
-    """The zero of row ``k`` before ``t_min``, where it is <= 0 but no contact was found.
-
-    That happens when the minimum, refined next to an end of the hazard
-    interval, is not a local minimum of the whole grid's samples; the sample
-    before ``t_min`` is then > 0 (else a sampled zero would be the contact).
-    """
-    j = max(int(np.searchsorted(t, t_min)) - 1, 0)
-    return bs.root(float(t[j]), t_min, k, 1.0) if t_min > t[j] else t_min
-
-
 @dataclass(frozen=True)
 class _Touch:
     """A first contact found on one clearance row, before it is classified."""
@@ -330,7 +233,7 @@ def _touch(t: np.ndarray, c: np.ndarray, bs: BetweenSamples, k: int, k_parts: in
            t_hit: float, body: str, partner: str, lays: list[dict[str, Any]]) -> _Touch:
     """The contact on row ``k`` at ``t_hit``: its parts, depth and the bodies' |beta|."""
     there = bs.at(t_hit)
-    depth, _ = _minimum(t, c, bs, k, t_hit, float(t[-1]))
+    depth, _ = minimum(t, c, bs, k, t_hit, float(t[-1]))
     return _Touch(body, partner, t_hit, int(round(there[k_parts])), min(depth, 0.0),
                   max(_abs_beta(there, lay) for lay in lays))
 
@@ -340,8 +243,8 @@ def _strapon(traj: Trajectory, i: int, ev: HazardEvaluator,
     s, t, lay = traj.model.strapon_names[i], traj.t, ev.layout[i]
     c = np.asarray(traj[names.clearance(s)], dtype=float)
     stroke = _row(traj, names.output(s, "spring_stroke_left"), 0.0)
-    t_rel, released = _event(t, stroke, bs, lay["s"], 1.0)
-    t_clr, cleared = _event(t, np.asarray(traj[names.output(s, "clear_margin")]), bs, lay["m"],
+    t_rel, released = event(t, stroke, bs, lay["s"], 1.0)
+    t_clr, cleared = event(t, np.asarray(traj[names.output(s, "clear_margin")]), bs, lay["m"],
                             -1.0)
     warn = []
     if not released:
@@ -350,16 +253,16 @@ def _strapon(traj: Trajectory, i: int, ev: HazardEvaluator,
         warn.append(f"{s}: not clear of the core by t_final = {t[-1]:g} s; its hazard interval "
                     "ends there")
     t_end = max(t_rel, t_clr)
-    c_min, t_min = _minimum(t, c, bs, lay["c"], t_rel, t_end)
+    c_min, t_min = minimum(t, c, bs, lay["c"], t_rel, t_end)
     fa, fb = divmod(int(round(bs.at(t_min)[lay["parts"]])), N_FEATURES)
-    t_core = _first_contact(t, c, bs, lay["c"])
+    t_core = first_contact(t, c, bs, lay["c"])
     if c_min <= 0 and (t_core is None or t_core > t_min):
-        t_core = _contact_before(t, bs, lay["c"], t_min)
+        t_core = contact_before(t, bs, lay["c"], t_min)
     touches = [] if t_core is None else [
         _touch(t, c, bs, lay["c"], lay["parts"], t_core, s, names.CORE, [lay])]
     for other, (k, k_parts) in lay["pairs"].items():
         cp = np.asarray(traj[names.clearance(s, other)], dtype=float)
-        t_pair = _first_contact(t, cp, bs, k)
+        t_pair = first_contact(t, cp, bs, k)
         if t_pair is not None:
             j = traj.model.strapon_names.index(other)
             touches.append(_touch(t, cp, bs, k, k_parts, t_pair, s, other,

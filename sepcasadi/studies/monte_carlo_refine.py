@@ -31,8 +31,8 @@ from typing import Protocol
 import casadi as ca
 import numpy as np
 
-from sepcasadi.runtime.hazard import DIP_WITHIN, REFINE_WITHIN
-from sepcasadi.runtime.hazard import local_minimum_mask as local_minima
+from sepcasadi.runtime.hazard_refine import DIP_WITHIN, REFINE_WITHIN
+from sepcasadi.runtime.hazard_refine import local_minimum_mask as local_minima
 
 N_SUB = 17  # samples of the clearance over a minimum's bracket, per round
 N_ROUNDS = 3  # rounds, each over the two sub-intervals around the last round's best

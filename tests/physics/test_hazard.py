@@ -19,8 +19,11 @@ from sepcasadi import names
 from sepcasadi.model.build import build_model
 from sepcasadi.problem.loader import load_problem
 from sepcasadi.runtime.evaluator import make_evaluator
-from sepcasadi.runtime.hazard import _contact_before, _first_contact, _minimum, hazard_metric
+from sepcasadi.runtime.hazard import hazard_metric
 from sepcasadi.runtime.hazard_grid import GridHazardMetric, hazard_expression, hazard_function
+from sepcasadi.runtime.hazard_refine import contact_before as _contact_before
+from sepcasadi.runtime.hazard_refine import first_contact as _first_contact
+from sepcasadi.runtime.hazard_refine import minimum as _minimum
 from sepcasadi.runtime.hermite import BetweenSamples
 from sepcasadi.runtime.settings import IntegratorSettings
 from sepcasadi.runtime.simulate import make_integrator, output_grid, simulate

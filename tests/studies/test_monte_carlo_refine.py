@@ -1,6 +1,6 @@
 """The rk4 backend's vectorised refinement against the accurate path's, on analytic histories.
 
-Expected values: :mod:`sepcasadi.runtime.hazard`'s ``_first_contact`` and
+Expected values: :mod:`sepcasadi.runtime.hazard_refine`'s ``first_contact`` and
 ``_minimum`` (golden section, regula falsi; one history at a time) on the
 same analytic clearance, and where that path is not the reference (a
 minimum below zero with no dip contact), the analytic first zero on a dense
@@ -17,7 +17,7 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from sepcasadi.runtime import hazard as hz
+from sepcasadi.runtime import hazard_refine as hz
 from sepcasadi.runtime.hermite import BetweenSamples
 from sepcasadi.studies import monte_carlo_refine as mr
 
@@ -112,7 +112,7 @@ def test_contacts_are_the_accurate_paths(chunk):
     ch, c = chunk
     got = mr.contact(ch, None, TH, c)
     for r, h in enumerate(HISTORIES):
-        want = hz._first_contact(TH, c[r], FakeSamples(h), 0)
+        want = hz.first_contact(TH, c[r], FakeSamples(h), 0)
         if want is None:
             assert got[r] == np.inf, h.__name__
         else:
@@ -128,7 +128,7 @@ def test_minima_are_the_accurate_paths(chunk):
     val, t_min, rows = mr.minimum(ch, None, c, TH, t_rel, t_end)
     assert rows.shape == (len(c), 2)
     for r, h in enumerate(HISTORIES):
-        want_c, want_t = hz._minimum(TH, c[r], FakeSamples(h), 0, 0.05, 1.2)
+        want_c, want_t = hz.minimum(TH, c[r], FakeSamples(h), 0, 0.05, 1.2)
         assert val[r] == pytest.approx(want_c, abs=TOL_C), h.__name__
         assert t_min[r] == pytest.approx(want_t, abs=TOL_T_MIN), h.__name__
     assert val[1] == pytest.approx(-0.002, abs=1e-6)  # the higher-sampled, deeper dip
@@ -139,7 +139,7 @@ def test_a_minimum_below_zero_without_a_dip_contact_has_its_contact_at_the_zero_
     ch, c = FakeChunk([edge]), edge(th)[None, :]
     t_hit = mr.contact(ch, None, th, c)
     val, t_min, _ = mr.minimum(ch, None, c, th, np.array([0.101]), np.array([0.25]))
-    want_c, want_t = hz._minimum(th, c[0], FakeSamples(edge), 0, 0.101, 0.25)
+    want_c, want_t = hz.minimum(th, c[0], FakeSamples(edge), 0, 0.101, 0.25)
     assert val[0] == pytest.approx(want_c, abs=TOL_C) and want_c < -2e-3
     assert t_min[0] == pytest.approx(want_t, abs=TOL_T_MIN)
     assert t_hit[0] == np.inf  # the sample before the dip is no local minimum
@@ -155,5 +155,5 @@ def test_local_minima_match_the_accurate_paths():
     c = np.round(rng.normal(size=(5, 40)), 1)  # ties included
     mask = mr.local_minima(c)
     for r in range(5):
-        want = hz._local_minima(c[r], np.arange(40))
+        want = hz.local_minima(c[r], np.arange(40))
         np.testing.assert_array_equal(np.flatnonzero(mask[r]), np.sort(want))
