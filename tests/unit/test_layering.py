@@ -27,6 +27,7 @@ RANK = {
     "report": 6,
     "api": 7,
     "cli": 8,
+    "commands": 7,  # the command table cli dispatches from
     "__main__": 9,
 }
 
