@@ -12,6 +12,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from sepcasadi import names
+from sepcasadi.runtime.verdict import describe_contact
 
 
 def _number(value: Any, fmt: str) -> str:
@@ -56,22 +57,6 @@ def verdict(clearance: Mapping[str, Any]) -> str:
     return f"{text}, min clearance {_number(clearance.get('min_clearance_m'), '.4f')} m"
 
 
-def contact_text(contact: Mapping[str, Any]) -> str:
-    """``touches windward at 1.268 s after both are clear of the core (not a failure; ...)``."""
-    partner = contact.get("partner", "?")
-    what = "hits the core" if partner == names.CORE else f"touches {partner}"
-    when = {"pair_before_clear": " before both are clear of the core",
-            "pair_after_clear": " after both are clear of the core"}.get(
-        str(contact.get("class")), "")
-    notes = ["a failure" if contact.get("failure") else "not a failure"]
-    beta = contact.get("max_abs_beta_deg")
-    if contact.get("outside_aero_validity") and beta is not None:
-        notes.append(f"|beta| {float(beta):.0f} deg, outside the aero data")
-    return (f"{what} at {_number(contact.get('t_s'), '.3f')} s{when} "
-            f"({contact.get('feature')} vs {partner} {contact.get('partner_feature')}, depth "
-            f"{_number(contact.get('depth_m'), '.3f')} m; {'; '.join(notes)})")
-
-
 def body_line(name: str, body: Mapping[str, Any]) -> str:
     """One strap-on's verdict, its hazard-metric minimum (time, parts) and each contact.
 
@@ -93,7 +78,7 @@ def body_line(name: str, body: Mapping[str, Any]) -> str:
     if contacts is None and body.get("t_first_contact_s") is not None:
         text += f"; first contact at t = {float(body['t_first_contact_s']):.3f} s"
     for c in contacts or ():
-        text += "; " + contact_text(c)
+        text += "; " + describe_contact(c)
     return text
 
 

@@ -23,12 +23,14 @@ one, the Monte Carlo backends with a chunk.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from sepcasadi.model.model import VerdictRules
+if TYPE_CHECKING:  # the console reads describe_contact without loading CasADi
+    from sepcasadi.model.model import VerdictRules
 
 CORE_CONTACT = "core"
 PAIR_BEFORE_CLEAR = "pair_before_clear"
@@ -114,14 +116,32 @@ class Contact:
 
     def describe(self) -> str:
         """``touches windward at 1.268 s after both are clear of the core (...)``."""
-        when = {CORE_CONTACT: "", PAIR_BEFORE_CLEAR: " before both are clear of the core",
-                PAIR_AFTER_CLEAR: " after both are clear of the core"}[self.contact_class]
-        what = "hits the core" if self.partner == "core" else f"touches {self.partner}"
-        notes = ["a failure" if self.failure else "not a failure"]
-        if self.outside_aero_validity and self.max_abs_beta_deg is not None:
-            notes.append(f"|beta| {self.max_abs_beta_deg:.0f} deg, outside the aero data")
-        return (f"{what} at {self.t_s:.3f} s{when} ({self.feature} vs {self.partner} "
-                f"{self.partner_feature}, depth {self.depth_m:.3f} m; {'; '.join(notes)})")
+        return describe_contact(self.as_summary())
+
+
+def _num(value: Any) -> str:
+    return "n/a" if value is None else f"{float(value):.3f}"
+
+
+def describe_contact(contact: Mapping[str, Any]) -> str:
+    """One contact, from its summary entry (:meth:`Contact.as_summary`), in words.
+
+    ``touches windward at 1.268 s after both are clear of the core (aft
+    frustum vs windward nose tip, depth -0.344 m; not a failure; ...)``; the
+    console prints the same sentence from ``summary.json``.
+    """
+    partner = contact.get("partner", "?")
+    what = "hits the core" if partner == "core" else f"touches {partner}"
+    when = {PAIR_BEFORE_CLEAR: " before both are clear of the core",
+            PAIR_AFTER_CLEAR: " after both are clear of the core"}.get(
+        str(contact.get("class")), "")
+    notes = ["a failure" if contact.get("failure") else "not a failure"]
+    beta = contact.get("max_abs_beta_deg")
+    if contact.get("outside_aero_validity") and beta is not None:
+        notes.append(f"|beta| {float(beta):.0f} deg, outside the aero data")
+    return (f"{what} at {_num(contact.get('t_s'))} s{when} ({contact.get('feature')} vs "
+            f"{partner} {contact.get('partner_feature')}, depth {_num(contact.get('depth_m'))} "
+            f"m; {'; '.join(notes)})")
 
 
 def verdict_reason(name: str, collision: bool, contacts: tuple[Contact, ...],
